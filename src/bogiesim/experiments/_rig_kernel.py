@@ -15,11 +15,10 @@ two spin rates are one body and stay equal. Imports: numpy/numba/math and kernel
 
 from __future__ import annotations
 
-import math
-
 from bogiesim._numba import jit
 from bogiesim.contact._wheel_contact_kernel import K_ACTIVE, K_FCY, K_FCZ, K_MAX, K_N, wheel_contact
 from bogiesim.contact.fields import F_REGION
+from bogiesim.vehicle._bearing_kernel import ring_bearing_torque
 
 # --- entries of the rig parameter vector ``par`` -------------------------------------------
 R_V = 0  # rolling speed [m/s]
@@ -94,8 +93,8 @@ def rig_rhs(t, y, dydt, par, wheel, rail, wr, htable, ktable, creep_p, buf, out)
     else:
         hold = 1.0
     if par[R_FREE] > 0.5:
-        torque = -(par[R_BMU] * nf * 0.5 * par[R_BD] + par[R_BDRAG]) * math.tanh(
-            (y[5] - y[4]) / par[R_BSLIP]
+        torque = ring_bearing_torque(
+            y[5] - y[4], nf, par[R_BMU], par[R_BD], par[R_BDRAG], par[R_BSLIP]
         )
         dydt[4] = hold * (-mt - torque) / par[R_IT]
         dydt[5] = (-mf + torque) / par[R_IF]

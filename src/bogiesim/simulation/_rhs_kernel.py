@@ -75,6 +75,7 @@ from bogiesim.contact.fields import (
 )
 from bogiesim.profiles._profile_kernel import profile_eval
 from bogiesim.track._track_kernel import track_at
+from bogiesim.vehicle._bearing_kernel import ring_bearing_torque
 
 # --- state layout --------------------------------------------------------------------------
 NQ = 16  # positions: frame 6 + 2 wheelsets x 5
@@ -539,9 +540,7 @@ def rhs_kernel(
         kt = rings[j, 1]
         load = rec_c[rings[j, 2], rings[j, 3], 1, C_N]
         dom = y[SPIN0 + kr] - y[SPIN0 + kt]
-        torque = -(par[P_BMU] * load * 0.5 * par[P_BD] + par[P_BDRAG]) * math.tanh(
-            dom / par[P_BSLIP]
-        )
+        torque = ring_bearing_torque(dom, load, par[P_BMU], par[P_BD], par[P_BDRAG], par[P_BSLIP])
         dydt[SPIN0 + kr] += torque
         dydt[SPIN0 + kt] -= torque
 
