@@ -16,12 +16,11 @@ import numpy as np
 from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation.model import build_model
-from bogiesim.simulation.simulate import CONTACT_COLUMNS
-from bogiesim.vehicle.bogie import SIDES
 from bogiesim.vehicle.parameters import load_vehicle
 
 WHEELSETS = ("wheelset1", "wheelset2")
-REGIONS = ("tread", "flange")
+SIDES = ("left", "right")  # the kernel's records: side 0 is the left wheel (y < 0)
+REGIONS = ("tread", "flange")  # region 0 the tread
 #: height [m] by which a wheelset is raised off its rails so that no contact acts
 LIFT = 0.03
 
@@ -80,9 +79,35 @@ def spin_rate_index(model, iw: int, part: str) -> int:
     return model.layout.spin(iw, part)
 
 
+#: result-file contact quantity -> the kernel record's column, written out here from the
+#: kernel's column documentation (not taken from the recorder's own map, which it checks)
+CONTACT_FIELDS = {
+    "normal_force": K.C_N,
+    "long_force": K.C_FX,
+    "lat_force": K.C_FY,
+    "spin_moment": K.C_MZ,
+    "creep_long": K.C_XI,
+    "creep_lat": K.C_ETA,
+    "creep_spin": K.C_PHI,
+    "a": K.C_A,
+    "b": K.C_B,
+    "penetration": K.C_PEN,
+    "track_y": K.C_YTRACK,
+    "wheel_y": K.C_S,
+    "rail_y": K.C_U,
+    "contact_angle": K.C_GAMMA,
+    "friction_power": K.C_POWER,
+    "lead": K.C_LEAD,
+    "rolling_radius": K.C_R,
+    "tgamma": K.C_TGAMMA,
+}
+
+
 def contact(ev, iw: int, side: str, region: str, quantity: str) -> float:
-    """A recorded contact quantity (a name of the result file) of one evaluation."""
-    return float(ev.contacts[iw, SIDES.index(side), REGIONS.index(region), CONTACT_COLUMNS[quantity]])
+    """A recorded contact quantity (a name of the result file) of one evaluation; side 0 is
+    the left wheel, region 0 the tread in the kernel's records."""
+    col = CONTACT_FIELDS[quantity]
+    return float(ev.contacts[iw, SIDES.index(side), REGIONS.index(region), col])
 
 
 def wheel(ev, iw: int, side: str, quantity: str) -> float:
@@ -144,3 +169,16 @@ def distinct_vehicle():
         primary=primary,
         secondary=secondary,
     )
+
+
+def contact_force(ev, iw: int, side: str, region: str) -> tuple[float, float]:
+    """(F_y, F_z) [N]: the total contact force of the rail on the wheel in one region, summed
+    over its points, in the local track axes (z down: F_z < 0 carries the wheel)."""
+    c = ev.contacts[iw, SIDES.index(side), REGIONS.index(region)]
+    return float(c[K.C_TY]), float(c[K.C_TZ])
+
+
+def carbody_reference(model) -> tuple[float, float, float]:
+    """Frame z [m], roll, pitch [rad] at which the secondary springs carry exactly the car
+    body (set by static_state: the car body's reference, docs/dynamics.md)."""
+    return float(model.par[K.P_ZREF]), float(model.par[K.P_RREF]), float(model.par[K.P_PREF])

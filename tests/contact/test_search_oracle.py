@@ -1,0 +1,168 @@
+"""The contact search against a brute-force dense sampling of the gap along the trace line.
+
+Oracle: for a wheel strip s (the circle of radius r0 + F(s) at s along the axle) the trace
+line point is where the rotated outward normal (sin θ, -side F'(s), cos θ) has no
+component along the rail (Wang 1984; Shabana, Zaazaa & Sugiyama 2008, ch. 4). Here θ is
+found numerically (Newton on the rotated normal, not the kernel's closed form), the point
+is carried into the rail's own frame and its gap to the rail measured on the rail's
+vertical; the gap is sampled every 10 µm (100 samples per 1 mm search strip), its local
+minima found by brute force and refined by bounded scalar minimisation.
+``search_minima`` must return every minimum the oracle finds that its scan can resolve:
+more than 1.5 strip spacings from the saddles either side (its documented resolution,
+bogiesim.contact._search_kernel) and at least one strip spacing inside the scanned range.
+Random poses of both wheels cover tread, root and flange contact; a second test narrows
+the scanned range so that a minimum sits on the first or the last interior strip (the
+issue's off-by-one of the minimum scan: no S1002/UIC60 pose puts it there).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from bogiesim.contact import fields as fc
+from bogiesim.contact._search_kernel import search_minima
+from bogiesim.contact.assembly import build_contact_geometry
+
+DS_DENSE = 1e-5  # [m] oracle sampling
+#: agreement of the refined position: the kernel stops within 10 nm (_S_TOL); both sides
+#: refine the same smooth gap, so 0.2 µm covers the flat bottoms of the tread minima
+POS_TOL = 2e-7
+#: agreement of the gap: the same tables and geometry evaluated in another order (1e-12 m)
+#: plus the gap's curvature times the position tolerance squared (~1e-11 m)
+GAP_TOL = 1e-10
+
+
+@pytest.fixture(scope="module")
+def geom():
+    return build_contact_geometry("S1002", "UIC60")
+
+
+def rotation(roll: float, yaw: float) -> np.ndarray:
+    """Wheelset axes to track axes: roll about x, then yaw about z."""
+    cr, sr, cy, sy = math.cos(roll), math.sin(roll), math.cos(yaw), math.sin(yaw)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ rx
+
+
+def oracle_gap(wheel, rail, wr, s: np.ndarray, pose) -> np.ndarray:
+    """Gap [m] on the rail vertical of the trace-line point of each strip s."""
+    y_ws, z_ws, roll, yaw = pose
+    side, d, r0 = wr[fc.WR_SIDE], wr[fc.WR_D], wr[fc.WR_R0]
+    F, dF, _ = wheel(s)
+    R = rotation(roll, yaw)
+    # rotated normal, x component: A sin θ + B cos θ + C with A, B, C from R's first row
+    A, B = R[0, 0], R[0, 2]
+    C = R[0, 1] * (-side * dF)
+    theta = np.zeros_like(s)
+    for _ in range(30):  # Newton from the lowest point, converged to round-off
+        f = A * np.sin(theta) + B * np.cos(theta) + C
+        theta -= f / (A * np.cos(theta) - B * np.sin(theta))
+    radius = r0 + F
+    p = np.stack([radius * np.sin(theta), side * (d + s), radius * np.cos(theta)])
+    t = R @ p  # track axes, from the wheelset centre
+    ty, tz = t[1] + y_ws, t[2] + z_ws - r0
+    # the rail's frame: mirrored for the left rail, head origin at (y_rail, z_rail), turned
+    # by the inclination (the field side up); u along the head, h down
+    yl, zl = side * ty - wr[fc.WR_YRAIL], tz - wr[fc.WR_ZRAIL]
+    ce, se = math.cos(wr[fc.WR_INCL]), math.sin(wr[fc.WR_INCL])
+    u, h = yl * ce - zl * se, yl * se + zl * ce
+    return rail(u)[0] - h, u
+
+
+def oracle_minima(wheel, rail, wr, pose):
+    """The resolvable local minima (s, gap) of the dense gap over the wheel's searched range
+    ``WR_SLO``..``WR_SHI`` whose point lies over the rail head (see the module docstring)."""
+    ds = wr[fc.WR_DS]
+    s = np.arange(wr[fc.WR_SLO], wr[fc.WR_SHI], DS_DENSE)
+    g, u = oracle_gap(wheel, rail, wr, s, pose)
+    interior = np.flatnonzero((g[1:-1] < g[:-2]) & (g[1:-1] <= g[2:])) + 1
+    peaks = np.flatnonzero((g[1:-1] > g[:-2]) & (g[1:-1] >= g[2:])) + 1
+    found = []
+    for i in interior:
+        if not rail.x0 <= u[i] <= rail.x_end:
+            continue  # beyond the rail head: the table's straight continuation
+        left, right = peaks[peaks < i], peaks[peaks > i]
+        if (left.size and s[i] - s[left[-1]] < 1.5 * ds) or (
+            right.size and s[right[0]] - s[i] < 1.5 * ds
+        ):
+            continue  # closer to a saddle than the scan resolves
+        if s[i] - s[0] < ds or s[-1] - s[i] < ds:
+            continue  # within one strip of the searched range's end
+        res = minimize_scalar(
+            lambda x: oracle_gap(wheel, rail, wr, np.array([x]), pose)[0][0],
+            bounds=(s[i - 1], s[i + 1]), method="bounded", options={"xatol": 1e-10},
+        )  # fmt: skip
+        found.append((res.x, res.fun))
+    return found
+
+
+def kernel_points(wheel, rail, wr, pose):
+    out = np.zeros((fc.MAXPTS, fc.NFIELDS))
+    n = search_minima(wheel, rail, wr, *pose, True, out)
+    return out[:n]
+
+
+def assert_found(minima, pts, wheel, rail, wr, pose):
+    """Every oracle minimum is a kernel point (position and gap); every kernel point's gap
+    is the oracle's gap at its position."""
+    s_k = pts[:, fc.F_S]
+    if len(minima) <= fc.MAXPTS:
+        for s_o, g_o in minima:
+            k = int(np.argmin(np.abs(s_k - s_o))) if s_k.size else -1
+            assert k >= 0 and abs(s_k[k] - s_o) < POS_TOL, (pose, s_o, s_k)
+            assert pts[k, fc.F_GAP] == pytest.approx(g_o, abs=GAP_TOL), (pose, s_o)
+    g_at, _ = oracle_gap(wheel, rail, wr, s_k, pose)
+    np.testing.assert_allclose(pts[:, fc.F_GAP], g_at, atol=GAP_TOL, err_msg=str(pose))
+
+
+def random_poses(rng, n):
+    """Lateral ±12 mm (tread to flange to past the flange root), yaw ±20 mrad, roll
+    ±10 mrad, from 1 mm above to 0.2 mm into the rail."""
+    return [
+        (rng.uniform(-0.012, 0.012), rng.uniform(-1e-3, 2e-4), rng.uniform(-0.01, 0.01),
+         rng.uniform(-0.02, 0.02))
+        for _ in range(n)
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_random_poses_against_dense_sampling(geom, side):
+    """40 random poses per wheel: every resolvable gap minimum is found where the dense
+    sampling has it, with its gap; in all, tread, root and flange minima are covered."""
+    wheel, rail, wr = geom.pair(side)
+    regions = set()
+    n_minima = 0
+    for pose in random_poses(np.random.default_rng(15 if side == "right" else 16), 40):
+        minima = oracle_minima(wheel, rail, wr, pose)
+        pts = kernel_points(wheel, rail, wr, pose)
+        assert_found(minima, pts, wheel, rail, wr, pose)
+        n_minima += len(minima)
+        regions.update(s < -0.035 for s, _ in minima)
+    assert n_minima >= 40 and regions == {True, False}  # flange and tread minima both seen
+
+
+@pytest.mark.parametrize("end", ["first", "last"])
+@pytest.mark.parametrize("offset", [round(x, 2) for x in np.linspace(1.05, 1.95, 10)])
+@pytest.mark.parametrize("y_ws", [0.003, 0.0085])
+def test_minimum_on_the_first_or_last_interior_strip(geom, end, offset, y_ws):
+    """The scanned range narrowed (``WR_SLO``/``WR_SHI``, the wheel's searched range) so that
+    it ends ``offset`` strip spacings beyond the oracle's minimum: for offsets below 1.5 the
+    minimum lies on the last (or first) interior strip of the scan. Tread contact at 3 mm,
+    flange contact at 8.5 mm."""
+    wheel, rail, wr = geom.pair("right")
+    pose = (y_ws, 0.0, 0.0, 0.004)
+    ds = wr[fc.WR_DS]
+    (s_min, _), *_ = sorted(oracle_minima(wheel, rail, wr, pose), key=lambda m: m[1])
+    narrow = wr.copy()
+    if end == "last":
+        narrow[fc.WR_SLO], narrow[fc.WR_SHI] = s_min - 10 * ds, s_min + offset * ds
+    else:
+        narrow[fc.WR_SLO], narrow[fc.WR_SHI] = s_min - offset * ds, s_min + 10 * ds
+    minima = oracle_minima(wheel, rail, narrow, pose)
+    assert any(abs(s - s_min) < POS_TOL for s, _ in minima)
+    assert_found(minima, kernel_points(wheel, rail, narrow, pose), wheel, rail, narrow, pose)
