@@ -182,3 +182,8 @@ def carbody_reference(model) -> tuple[float, float, float]:
     """Frame z [m], roll, pitch [rad] at which the secondary springs carry exactly the car
     body (set by static_state: the car body's reference, docs/dynamics.md)."""
     return float(model.par[K.P_ZREF]), float(model.par[K.P_RREF]), float(model.par[K.P_PREF])
+
+
+def set_carbody_reference(model, reference: tuple[float, float, float]) -> None:
+    """Set the car body's reference (as static_state leaves it; see carbody_reference)."""
+    model.par[[K.P_ZREF, K.P_RREF, K.P_PREF]] = reference

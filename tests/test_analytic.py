@@ -123,6 +123,7 @@ def test_slip_direction_is_a_unit_vector_in_the_flange_tangent_plane():
         d, c = an.slip_angles_pks(psi, beta, P.r_W, P.h_F, np.array([1.0, 1.021, 1.04]))
         fx, fy, fz = an.friction_components(1.0, 1.0, d, c)
         np.testing.assert_allclose(fx**2 + fy**2 + fz**2, 1.0, rtol=ROUNDING)
+        # a rotation of a unit vector by the flange angle: round-off
         np.testing.assert_allclose(fy * np.sin(beta) - fz * np.cos(beta), 0.0, atol=1e-15)
 
 

@@ -13,6 +13,7 @@ def test_nadal_limit_matches_the_paper_eq18():
     """Eq. 18 of the paper, as implemented independently in bogiesim.analysis.analytic."""
     beta = np.radians([60.0, 70.0, 75.0])
     for mu in (0.1, 0.3, 0.5):
+        # two implementations of one closed form: round-off
         np.testing.assert_allclose(
             criteria.nadal_limit(beta, mu), analytic.nadal_factor(beta, mu), rtol=1e-12
         )
@@ -22,6 +23,7 @@ def test_nadal_limits():
     """Frictionless: tan β; friction 'tan β' (the friction angle equals the flange
     angle): 0, no flange can hold any lateral load."""
     assert criteria.nadal_limit(1.2, 0.0) == pytest.approx(np.tan(1.2))
+    # tan β - tan β: round-off
     assert criteria.nadal_limit(0.5, np.tan(0.5)) == pytest.approx(0.0, abs=1e-15)
     # (tan 70° - 0.3) / (1 + 0.3 tan 70°) = 2.4475 / 1.8242, by hand
     assert criteria.nadal_limit(np.radians(70), 0.3) == pytest.approx(1.34164, abs=1e-5)

@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from model_probe import WHEELSETS, carbody_reference, contact, contact_force, wheel
+from model_probe import WHEELSETS, carbody_reference, contact, contact_force, total, wheel
 
 from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation.model import build_model, initial_state
@@ -125,3 +125,16 @@ def test_outer_minus_inner_wheel_load(steady):
     assert carbody_only == pytest.approx(40.2e3, rel=0.01)  # 21 240 kg × 1.8 m × 0.789 / 0.75
     for iw in range(2):  # each wheelset's outer wheel carries the more
         assert wheel(ev, iw, "left", "Q") > wheel(ev, iw, "right", "Q")
+
+
+def test_running_resistance_is_the_traction_force(steady):
+    """Energy: in steady curving the friction power equals the work the car body does on the
+    bogie, so the running resistance P/V is the traction force -ΣF_x - κ ΣM_z (contact
+    forces and their yaw moment about the bogie centre, bogie-frame axes; the yaw moment
+    works at the yaw rate V κ). 0.5 %: the dampers still dissipate a little of the
+    transient at 0.6 s (test_simulate measures 0.09 % at 1.5 s); a resistance off by its
+    definition (P·V, the tread power only) is off by far more."""
+    model, ev = steady
+    traction = -total(ev, "force_x") - total(ev, "moment_z") / R
+    assert traction > 500.0  # curving costs about 1 kN here
+    assert total(ev, "running_resistance") == pytest.approx(traction, rel=5e-3)

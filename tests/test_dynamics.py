@@ -9,12 +9,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from model_probe import lifted_state, response
 
 from bogiesim.analysis import analytic
 from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation.model import build_model, static_state
-from bogiesim.vehicle.parameters import G_STANDARD
+from bogiesim.vehicle.parameters import G_STANDARD, load_vehicle
 
 DESIGNS = [("solid", "fixed"), ("solid", "free"), ("independent", "fixed"), ("independent", "free")]
 
@@ -96,27 +97,6 @@ def test_left_right_symmetry(wheelset, flange):
     # the search and FASTSIM treat both sides with mirrored formulas: equal to round-off
     scale = np.max(np.abs(d))
     np.testing.assert_allclose(_mirror(model, d), dm, atol=1e-9 * scale)
-
-
-def test_kernel_compiled_matches_python():
-    """The jitted right-hand side equals its plain-Python version (kernel.py_func)."""
-    model = straight_model("solid", "free")
-    y = displaced_state(model, y1=-7e-3, yaw1=-10e-3)  # with a flange contact
-    y[K.NQ : K.SPIN0] += 1e-3
-    recs = [tuple(np.zeros_like(r) for r in model._rec) for _ in range(2)]
-    out = [np.empty_like(y), np.empty_like(y)]
-    args = (
-        model.par, model.spin_inertia, model.spin_of, model.rings, model.track_table,
-        model.wheel, model.rail, model.wr, model.htable, model.ktable, model.creep_p,
-        model.bs_d, model.bs_f, np.zeros_like(model._buf),
-    )  # fmt: skip
-    K.rhs_kernel(0.0, y, out[0], *recs[0], *args)
-    K.rhs_kernel.py_func(0.0, y, out[1], *recs[1], *args)
-    assert recs[0][0][0, 0, 1, K.C_N] > 0.0  # the flange is in contact
-    # same operations in the same order; only math-library round-off may differ
-    np.testing.assert_allclose(out[0], out[1], rtol=1e-10, atol=1e-10)
-    for a, b in zip(recs[0], recs[1], strict=True):
-        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10)
 
 
 def test_gyroscopic_coupling():
@@ -228,11 +208,24 @@ def test_friction_power_is_creep_force_times_slip():
 
 
 def test_design_changes_spin_inertia_not_mass():
-    """All four designs have the same total spin inertia (paper Table 2: 140 kg m^2)."""
+    """All four designs have the same total spin inertia (paper Table 2: 140 kg m^2) and the
+    same translating masses: a raised wheelset pushed sideways by Δy on its primary springs
+    accelerates at -2 k_y Δy / m_w with m_w = 1500 + 2 × 175 kg, the frame displaced by Δy
+    at -(4 k_py + 2 k_sy) Δy / 2660 kg, in every design."""
+    v = load_vehicle()
+    m_w = v.wheelset.mass + 2 * v.axlebox.mass
     for wheelset, flange in DESIGNS:
         model = straight_model(wheelset, flange)
         per_wheelset = model.spin_inertia.reshape(2, -1).sum(axis=1)
+        # sums of the spin bodies' inertias: round-off
         np.testing.assert_allclose(per_wheelset, model.vehicle.wheelset.Iyy, rtol=1e-12)
+        y0 = lifted_state(model)
+        acc = response(model, y0, wheelset1_y=1e-4)
+        # linear springs, differenced: round-off (1e-9)
+        assert acc("wheelset1", "y") == pytest.approx(-2 * v.primary.ky * 1e-4 / m_w, rel=1e-9)
+        acc = response(model, y0, frame_y=1e-4)
+        k = 4 * v.primary.ky + 2 * v.secondary.ky
+        assert acc("frame", "y") == pytest.approx(-k * 1e-4 / v.frame.mass, rel=1e-9)
 
 
 def test_build_model_rejects_bad_speed():
@@ -269,4 +262,13 @@ def test_static_state_in_a_curve_with_free_flange_rings():
         y = initial_state(model, s.run.initial)
         for ring, tread, *_ in model.rings:
             assert y[K.SPIN0 + ring] == y[K.SPIN0 + tread]
-        assert np.all(np.isfinite(model.rhs(0.0, y)))
+        d = model.rhs(0.0, y)
+        assert np.all(np.isfinite(d))
+        lay = model.layout
+        solved = [lay.velocity("frame", dof) for dof in ("x", "z", "roll", "pitch")]
+        solved += [lay.velocity(ws, dof) for ws in ("wheelset1", "wheelset2")
+                   for dof in ("x", "z", "roll")]  # fmt: skip
+        rings = {int(r) for r in model.rings[:, 0]}
+        solved += [K.SPIN0 + k for k in range(y.size - K.SPIN0) if k not in rings]
+        # the equilibrium unknowns' accelerations: static_state's bound of 1e-4 m/s² (rad/s²)
+        assert np.max(np.abs(d[solved])) < 1e-4

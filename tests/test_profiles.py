@@ -22,6 +22,7 @@ def test_s1002_file_published_dimensions():
     pts = read_profile_points(ROOT / "profiles" / "S1002.txt", "wheel")
     s, F = pts[:, 0], pts[:, 1]
     F0 = np.interp(0.0, s, F)
+    # the profile file's points are printed to 0.01 mm
     assert F.max() - F0 == pytest.approx(28.0, abs=0.01)
     face = (s > -45) & (s < -30)  # flange face, F decreasing with s
     s10 = np.interp(10.0 + F0, F[face][::-1], s[face][::-1])
@@ -50,6 +51,7 @@ def test_s1002_qr_and_flange_angle_from_definition():
     """qR = 10.8 mm (EN 13715 nominal; the definition gives 10.794) and the 70 deg flank."""
     s10 = brentq(lambda s: float(s1002(s)) - 10.0, -40.0, -30.0)
     s26 = brentq(lambda s: float(s1002(s)) - 26.0, -55.0, -39.0)
+    # EN 13715 states qR to 0.1 mm; the definition's 10.794 mm is within 0.01 of 10.8
     assert s10 - s26 == pytest.approx(10.8, abs=0.01)
     slope = (s1002(-39.0) - s1002(-39.2)) / 0.2
     assert np.degrees(np.arctan(abs(slope))) == pytest.approx(70.0, abs=0.01)
@@ -195,6 +197,7 @@ def test_smooth_table_units():
     t = smooth_table(np.column_stack([x, x**2 / (2 * R)]))
     _, d1, d2 = t(0.0)
     assert d2 == pytest.approx(1.0 / (R * 1e-3), rel=1e-3)
+    # a symmetric parabola: zero slope to round-off of the smoothing spline (1e-9)
     assert d1 == pytest.approx(0.0, abs=1e-9)
 
 

@@ -69,6 +69,7 @@ def test_shipped_scenario_set_is_complete():
 def test_curve_r250_in_si_units_and_realistic():
     sc = load_scenario(REPO / "scenarios" / "curve_R250.yaml")
     assert (sc.vehicle.wheelset, sc.vehicle.flange) == ("independent", "free")
+    # unit conversion of exact decimals: round-off
     assert sc.run.speed == pytest.approx(70 / 3.6, rel=1e-15)
     curve = sc.track[-1]
     assert isinstance(curve, CurveSection)

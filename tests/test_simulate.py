@@ -16,6 +16,7 @@ import pytest
 from bogiesim.profiles import Profile, ProfileTable
 from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation import _rhs_kernel as K
+from bogiesim.simulation.criteria import nadal_limit
 from bogiesim.simulation.model import build_model, initial_state, static_state
 from bogiesim.simulation.results import load_results
 from bogiesim.simulation.simulate import run_scenario, simulate
@@ -170,10 +171,16 @@ def test_curve_leading_outer_wheel_flanges(steady_curve):
     aoa1, aoa2 = ev.wheelsets[0, K.S_AOA], ev.wheelsets[1, K.S_AOA]
     assert aoa1 < -2e-3  # attacking the outer rail by mrad
     assert aoa1 < aoa2
-    # a nearly rigid bogie: the two wheelsets' angles differ by about 2a/R = 10 mrad
-    assert aoa2 - aoa1 == pytest.approx(2 * model.vehicle.semi_wheelbase / 250.0, rel=0.3)
+    # a nearly rigid bogie: the two wheelsets' angles differ by 2a/R = 10.2 mrad plus their
+    # yaw against each other on the primary yaw stiffness 2 k_x d² = 63 MN m/rad; the
+    # creep yaw moments (< 30 kN m: creep forces of ~15 kN on ±0.75 m) turn each by less
+    # than 0.5 mrad (measured: +0.23 and -0.46 mrad against the frame): 1 mrad in all
+    assert aoa2 - aoa1 == pytest.approx(2 * model.vehicle.semi_wheelbase / 250.0, abs=1e-3)
     Y, Q = ev.wheels[0, 0, K.W_Y], ev.wheels[0, 0, K.W_Q]
-    assert 0.0 < Y / Q < 1.0
+    # the rail pushes the flanging outer wheel toward the track centre (Y > 0), and it runs
+    # safely: below Nadal's limit of its own flange contact angle and friction (1.3 here)
+    beta, mu = ev.contacts[0, 0, 1, K.C_GAMMA], model.par[K.P_MU_FLANGE]
+    assert 0.0 < Y / Q < nadal_limit(beta, mu)
 
 
 def test_curve_friction_power_balances_traction_power(steady_curve):

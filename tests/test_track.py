@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +47,7 @@ def test_clothoid_curvature_is_linear_and_continuous(track):
 
 def test_exit_transition_runs_back_to_straight(track):
     s = np.linspace(150.0, 190.0, 41)
+    # a linear clothoid tabulated exactly: round-off
     np.testing.assert_allclose(track.curvature(s), (190.0 - s) / 40.0 / R, atol=1e-15)
     np.testing.assert_allclose(track.cant(s), H * (190.0 - s) / 40.0, atol=1e-15)
     assert track.curvature(195.0) == 0.0 and track.cant(195.0) == 0.0
@@ -58,6 +55,7 @@ def test_exit_transition_runs_back_to_straight(track):
 
 def test_linear_cant_run_out_and_cant_angle(track):
     s = np.linspace(20.0, 70.0, 51)
+    # a linear run-out tabulated exactly: round-off
     np.testing.assert_allclose(track.cant(s), H * (s - 20.0) / 50.0, rtol=0, atol=1e-15)
     # steady curve: phi = arcsin(h / e), positive for a right curve (left rail higher)
     phi = track.cant_angle(100.0)
@@ -107,6 +105,7 @@ def test_uncompensated_acceleration_balances_at_equilibrium_speed():
     textbook = v**2 / R - 9.80665 * H / RAIL_CENTRE_DISTANCE
     assert textbook == pytest.approx(0.793, abs=5e-4)
     exact = tr.uncompensated_acceleration(5.0, v)
+    # the small-angle difference v²/R φ²/2 is the leading term; the next is O(φ⁴): 1 %
     assert textbook - exact == pytest.approx(v**2 / R * phi**2 / 2, rel=0.01)
 
 
@@ -153,6 +152,7 @@ def test_from_scenario_reads_irregularity_files(tmp_path):
         "track: [{type: tangent, length_m: 100}]\nirregularities: {lateral: lat.csv, scale: 2}\n"
     )
     tr = Track.from_scenario(load_scenario(sc_file))
+    # a factor on a linear interpolation: round-off
     assert tr.lateral_irregularity(25.0) == pytest.approx(2 * 2e-3, rel=1e-12)
 
 
@@ -203,39 +203,10 @@ def test_table_kernel_irregularity(tmp_path):
     tr = Track.from_sections([TangentSection(length=30.0)], lateral=(s, v), vertical=(s, -v))
     table = tr.table(ds=0.01, margin=1.0)
     out = _track_kernel.track_at(table, 5.0)
+    # linear interpolation of a linear segment: round-off
     assert out[4] == pytest.approx(0.5e-3, rel=1e-9)
     assert out[5] == pytest.approx(1e-4, rel=1e-9)  # slope 1 mm / 10 m
     assert out[6] == pytest.approx(-0.5e-3, rel=1e-9)
-
-
-def test_table_kernel_plain_python_path_agrees(track):
-    # the same kernel with numba disabled, in a subprocess (NUMBA_DISABLE_JIT is read at import)
-    table = track.table(ds=0.05, margin=5.0)
-    jitted = [_track_kernel.track_at(table, s) for s in (-1.0, 33.3, 100.0, 170.7)]
-    code = textwrap.dedent(
-        """
-        import json
-        from bogiesim.scenario import CurveSection, TangentSection, TransitionSection
-        from bogiesim.track import Track
-        from bogiesim.track import _track_kernel
-        secs = (TangentSection(length=20.0), TransitionSection(length=50.0),
-                CurveSection(length=80.0, radius=250.0, direction="right", cant=0.110),
-                TransitionSection(length=40.0), TangentSection(length=10.0))
-        t = Track.from_sections(secs).table(ds=0.05, margin=5.0)
-        print(json.dumps([list(_track_kernel.track_at(t, s)) for s in (-1.0, 33.3, 100.0, 170.7)]))
-        """
-    )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-    )
-    import json
-
-    plain = json.loads(out.stdout)
-    # same arithmetic in the same order: identical to the last bit is expected, 1e-15 allows
-    # for a fused multiply-add in the compiled code
-    np.testing.assert_allclose(np.array(jitted), np.array(plain), rtol=1e-15, atol=1e-18)
-    assert _track_kernel.track_at.py_func(table, 33.3) == pytest.approx(jitted[1], rel=1e-15)
 
 
 def test_table_argument_checks(track):

@@ -1,8 +1,12 @@
-"""The shared per-wheel contact kernel reproduces the bogie right-hand side's contact block.
+"""The shared per-wheel contact kernel: each point's forces against the documented per-point
+physics, and the bogie right-hand side's records of them.
 
 ``bogiesim.contact._wheel_contact_kernel.wheel_contact`` is the per-contact-point block of
-``rhs_kernel`` taken out; both must give the same numbers for the same state (one source of
-truth for the bogie model and the flange-contact rig).
+``rhs_kernel`` (one source of truth for the bogie model and the flange-contact rig). Oracle
+for each point: its material-point slip velocity from rigid-body kinematics by hand, Hertz
+through ``bogiesim.contact.hertz_from_penetration``, the creep law through
+``bogiesim.contact.creep_forces`` with the region's friction and parameters, and the force,
+moment and contact-plane axes assembled by hand (docs/dynamics.md, "Contact").
 """
 
 from __future__ import annotations
@@ -13,11 +17,28 @@ import numpy as np
 import pytest
 
 from bogiesim.contact import _wheel_contact_kernel as W
+from bogiesim.contact import creep_forces, hertz_from_penetration
 from bogiesim.contact._search_kernel import rigid_pose
-from bogiesim.contact.fields import F_R, F_REGION, MAXPTS, NFIELDS
+from bogiesim.contact.fields import (
+    F_A,
+    F_B,
+    F_NX,
+    F_NY,
+    F_NZ,
+    F_PEN,
+    F_R,
+    F_REGION,
+    F_X,
+    F_Y,
+    F_Z,
+    MAXPTS,
+    NFIELDS,
+    WR_D,
+    WR_SIDE,
+)
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation import _rhs_kernel as K
-from bogiesim.simulation.model import build_model
+from bogiesim.simulation.model import CONTACT_DAMPING, E_STEEL, NU_STEEL, build_model
 
 SCENARIOS = "scenarios/curve_R250_tks_independent.yaml"
 
@@ -98,21 +119,22 @@ SUMS = {
 }
 
 
-@pytest.mark.parametrize("jitted", [True, False], ids=["jit", "python"])
-def test_reproduces_rhs_kernel_contact_forces(jitted):
+def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
+    """The right-hand side's per-region records are the sums of the points' forces (the
+    recorder's part; the points themselves are checked against the physics below) and each
+    wheel's spin body gets the points' axial moments."""
     model = curve_model()
     y = flanging_state(model)
     ev = model.evaluate(0.0, y)
     # the state is in the curve and the leading outer wheel is in flange contact
     assert ev.totals[K.G_KAPPA] == pytest.approx(1.0 / 250.0)
     assert ev.contacts[0, 0, 1, K.C_N] > 1e3
-    kernel = W.wheel_contact if jitted else W.wheel_contact.py_func
     buf = np.zeros((MAXPTS, NFIELDS))
     out = np.zeros((MAXPTS, W.NK))
     checked = 0
     for iw in range(2):
         for side in range(2):
-            n = call(kernel, model, y, iw, side, buf, out)
+            n = call(W.wheel_contact, model, y, iw, side, buf, out)
             axial = 0.0
             for reg in range(2):
                 rows = [k for k in range(n) if buf[k, F_REGION] == reg and out[k, W.K_ACTIVE]]
@@ -129,6 +151,78 @@ def test_reproduces_rhs_kernel_contact_forces(jitted):
             torque = ev.dydt[K.SPIN0 + k_spin] * model.spin_inertia[k_spin]
             assert torque == pytest.approx(-axial, rel=1e-9, abs=1e-6)
     assert checked >= 3 * len(SUMS)  # treads of all four wheels and one flange compared
+
+
+def _point_physics_by_hand(model, sc, li, wr, spin, buf_row, out_row):
+    """Expected outputs of one point from the documented per-point physics (a dict)."""
+    V, kap = model.speed, li["kap"]
+    side, d = wr[WR_SIDE], wr[WR_D]
+    cr, sr = np.cos(li["rl"]), np.sin(li["rl"])
+    cy, sy = np.cos(li["wl"]), np.sin(li["wl"])
+    e_axle = np.array([-cr * sy, cr * cy, sr])  # the axle after roll, then yaw
+    n = buf_row[[F_NX, F_NY, F_NZ]]
+    r = side * d * e_axle + buf_row[[F_X, F_Y, F_Z]]  # point from the wheelset centre
+    reg = int(buf_row[F_REGION])
+    omega = np.array([li["vrl"], 0.0, li["vwl"]]) - spin[reg] * e_axle  # body's rotation
+    v_wheel = np.array([li["vxw"], li["vyl"], li["vzl"]]) + np.cross(omega, r)
+    x_p, y_p = li["xw"] + r[0], li["yl"] + r[1]
+    v_rail = np.array([-V * (1.0 - kap * y_p), -V * kap * x_p, 0.0])  # fixed to the ground
+    slip = v_wheel - v_rail
+    t1 = np.array([1.0, 0.0, 0.0]) - n[0] * n
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    xi, eta = slip @ t1 / V, slip @ t2 / V
+    phi = (omega @ n + kap * V * n[2]) / V
+    N0, a, b, _ = hertz_from_penetration(buf_row[F_PEN], buf_row[F_A], buf_row[F_B],
+                                         E=E_STEEL, nu=NU_STEEL)  # fmt: skip
+    N = N0 * (1.0 + CONTACT_DAMPING * -(slip @ n))
+    cond = model.rail_condition.region(reg)
+    mu = cond.mu
+    params = {**cond.model_params(sc.contact.model, speed=V), **sc.contact.parameters}
+    Fx, Fy, Mz = creep_forces(sc.contact.model, xi, eta, phi, a, b, N, mu,
+                              G=E_STEEL / (2 * (1 + NU_STEEL)), nu=NU_STEEL, nx=sc.contact.nx,
+                              ny=sc.contact.ny, params=params)  # fmt: skip
+    F = N * n + Fx * t1 + Fy * t2
+    M = np.cross(r, F) + Mz * n
+    return {
+        W.K_N: N, W.K_A: a, W.K_B: b, W.K_XI: xi, W.K_ETA: eta, W.K_PHI: phi, W.K_FX: Fx,
+        W.K_FY: Fy, W.K_MZ: Mz, W.K_VX: slip[0], W.K_VY: slip[1], W.K_VZ: slip[2],
+        W.K_FCX: F[0], W.K_FCY: F[1], W.K_FCZ: F[2], W.K_MCX: M[0], W.K_MCY: M[1],
+        W.K_MCZ: M[2], W.K_MAX: M @ e_axle, W.K_T1X: t1[0], W.K_T1Y: t1[1], W.K_T1Z: t1[2],
+        W.K_T2X: t2[0], W.K_T2Y: t2[1], W.K_T2Z: t2[2], W.K_RX: r[0], W.K_RY: r[1],
+        W.K_RZ: r[2],
+    }  # fmt: skip
+
+
+def test_point_forces_follow_the_documented_physics():
+    """Every point in contact of the four wheels at the flanging state (tread, root and flange
+    points, every rate nonzero): slip velocity, creepages, Hertz normal force with its
+    Hunt-Crossley factor, creep forces of the region's friction, the total force, its moment
+    about the wheelset centre and the axial part that drives the spin body, each against
+    the by-hand value. 1e-9 relative (1e-6 absolute for the components near zero): the same
+    formulas evaluated in another order."""
+    from pathlib import Path
+
+    sc = load_scenario(Path(__file__).resolve().parents[1] / SCENARIOS)
+    model = curve_model()
+    y = flanging_state(model)
+    buf = np.zeros((MAXPTS, NFIELDS))
+    out = np.zeros((MAXPTS, W.NK))
+    regions = set()
+    for iw in range(2):
+        for side in range(2):
+            n = call(W.wheel_contact, model, y, iw, side, buf, out)
+            li = local_inputs(model, y, iw)
+            spin = y[K.SPIN0 + model.spin_of[iw, side]]
+            for k in range(n):
+                if not out[k, W.K_ACTIVE]:
+                    assert buf[k, F_PEN] <= 0.0 or out[k, W.K_N] == 0.0
+                    continue
+                want = _point_physics_by_hand(model, sc, li, model.wr[side], spin, buf[k], out[k])
+                for col, value in want.items():
+                    assert out[k, col] == pytest.approx(value, rel=1e-9, abs=1e-6), (iw, side, col)
+                regions.add(int(buf[k, F_REGION]))
+    assert regions == {0, 1}
 
 
 def test_pure_rolling_has_no_creep():

@@ -77,6 +77,31 @@ def test_csv_content_is_the_model_with_paper_inputs(default_run):
     np.testing.assert_allclose(fig5[fig5[:, 0] == 0, 2], 1.0, rtol=1e-9)  # no slip angle at psi 0
 
 
+def test_every_csv_column_is_the_api_at_its_abscissa(default_run):
+    """Each value column of the four CSVs against bogiesim.analysis.analytic evaluated at the
+    file's own abscissas (Y_G, psi, K_W) with the paper's inputs; the printed rolling limit
+    too. rtol 1e-9: the files print ten significant digits (%.10g), abscissas included."""
+    out, stdout = default_run
+    _, f4 = _read(out / "fig4a.csv")
+    for col, design in ((1, "TKS"), (2, "PKS")):
+        delta, chi = an.slip_angles(design, P.psi, P.beta, P.r_W, P.h_F, P.K_W)
+        want = an.stability_coefficient(P.Q, f4[:, 0] * 1e3, P.mu, P.beta, delta, chi)
+        np.testing.assert_allclose(f4[:, col], want, rtol=1e-9)
+    _, f5 = _read(out / "fig5.csv")
+    want = an.nadal_ratio(f5[:, 0], P.beta, P.mu, P.r_W, P.h_F, f5[:, 1])
+    np.testing.assert_allclose(f5[:, 2], want, rtol=1e-9)
+    _, f6 = _read(out / "fig6a.csv")
+    mx1, mz = an.flange_moments("TKS", P.Q, P.Y_G, P.mu, f6[:, 0], P.beta, P.r_W, P.h_F)
+    mx2, _ = an.flange_moments("PKS", P.Q, P.Y_G, P.mu, f6[:, 0], P.beta, P.r_W, P.h_F, P.K_W)
+    np.testing.assert_allclose(f6[:, 1:], np.column_stack([mx1, mx2, mz]), rtol=1e-9, atol=1e-6)
+    _, f7 = _read(out / "fig7.csv")
+    mx, mz = an.flange_moments("PKS", P.Q, P.Y_G, P.mu, f7[:, 0], P.beta, P.r_W, P.h_F, f7[:, 1])
+    mz = np.broadcast_to(mz, mx.shape)
+    np.testing.assert_allclose(f7[:, 2:], np.column_stack([mz, mx]), rtol=1e-9, atol=1e-6)
+    printed = float(re.search(r"without longitudinal slip at K_W = ([0-9.]+)", stdout).group(1))
+    assert printed == pytest.approx(float(an.rolling_limit(P.r_W, P.h_F)), abs=5e-7)  # 6 digits
+
+
 def test_flags_reach_the_model_and_sim_points_are_drawn(tmp_path):
     sim = tmp_path / "sim"
     sim.mkdir()

@@ -35,6 +35,43 @@ def test_geometry_command_writes_csv_and_png(tmp_path, capsys):
     assert "equivalent conicity at 3 mm amplitude:" in text
 
 
+def test_geometry_csv_and_printed_conicity_are_the_api(tmp_path, capsys):
+    """The written columns and the printed conicity against the API at the same settings
+    (bogiesim.contact.geometry.geometry_functions on S1002/UIC60 with the default assembly,
+    bogiesim.contact.conicity.equivalent_conicity): the command adds units, sides and
+    rounding only. Tolerances: the CSV's printed decimals (y, s, u to 1e-4 mm, Δr to 1e-6 mm,
+    radius to 1e-5 mm, angles to 1e-6 rad), the conicity to its 4 printed decimals."""
+    from bogiesim.contact.assembly import build_contact_geometry
+    from bogiesim.contact.conicity import equivalent_conicity
+    from bogiesim.contact.geometry import geometry_functions
+
+    out = tmp_path / "g"
+    assert main(["geometry", "--out", str(out), "--dy-mm", "0.25"]) == 0
+    header, data = _read(out / "geometry.csv")
+    col = {name: data[:, header.index(name)] for name in header}
+    fn = geometry_functions(build_contact_geometry(), col["y_mm"] * 1e-3, 0.0 * col["y_mm"])
+    np.testing.assert_allclose(col["delta_r_mm"], fn["delta_r"] * 1e3, atol=1e-6)
+    np.testing.assert_allclose(col["roll_rad"], fn["roll"], rtol=1e-6, atol=1e-12)
+    for side in ("left", "right"):
+        np.testing.assert_allclose(col[f"{side}_contact_angle_rad"], fn[f"{side}_gamma"], atol=1e-6)
+        np.testing.assert_allclose(
+            col[f"{side}_wheel_y_mm"], fn[f"{side}_wheel_s"] * 1e3, atol=1e-4
+        )
+        np.testing.assert_allclose(col[f"{side}_rail_y_mm"], fn[f"{side}_rail_u"] * 1e3, atol=1e-4)
+        np.testing.assert_allclose(
+            col[f"{side}_rolling_radius_mm"], fn[f"{side}_rolling_radius"] * 1e3, atol=1e-5
+        )
+        np.testing.assert_array_equal(col[f"{side}_n_points"], fn[f"{side}_n_points"])
+    # the right wheel is at +y: pushing the wheelset right raises its rolling radius
+    assert col["right_rolling_radius_mm"][-1] > col["left_rolling_radius_mm"][-1]
+    printed = float(capsys.readouterr().out.split("amplitude:")[1].split()[0])
+    expected = equivalent_conicity(fn["y"], fn["delta_r"], [3e-3])[0]
+    assert printed == pytest.approx(expected, abs=5e-5)
+    _, cdata = _read(out / "conicity.csv")
+    at3 = cdata[np.isclose(cdata[:, 0], 3.0), 1]
+    assert at3.size == 1 and at3[0] == pytest.approx(expected, abs=1e-6)  # 6 decimals in the CSV
+
+
 def test_delta_r_mode_matches_api(tmp_path, capsys):
     f = tmp_path / "dr.csv"
     y = np.linspace(-8, 8, 161)
@@ -42,6 +79,7 @@ def test_delta_r_mode_matches_api(tmp_path, capsys):
     out = tmp_path / "c"
     assert main(["geometry", "--delta-r", str(f), "--out", str(out)]) == 0
     _, data = _read(out / "conicity.csv")
+    # the CSV prints the conicity to 6 decimals: 1e-5 of 0.2
     np.testing.assert_allclose(data[:, 1], 0.2, rtol=1e-5)
     assert "0.2000" in capsys.readouterr().out
 

@@ -39,6 +39,44 @@ def test_run_writes_file_and_summary(tmp_path, capsys):
     assert "speed_kmh" in res.scenario_text  # the resolved scenario is stored
 
 
+def test_printed_summary_and_file_are_the_api(tmp_path, capsys):
+    """The command's file equals the API's run of the same scenario (run_scenario, channel by
+    channel: the run is deterministic), and every printed number is
+    bogiesim.simulation.criteria.summary of that file at its printed decimals."""
+    import re
+
+    import numpy as np
+
+    from bogiesim.scenario import load_scenario
+    from bogiesim.simulation.criteria import summary
+    from bogiesim.simulation.simulate import run_scenario
+
+    sc = tmp_path / "short.yaml"
+    sc.write_text(SCENARIO)
+    out = tmp_path / "r.h5"
+    assert main(["run", str(sc), "-o", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert run_scenario(load_scenario(sc), tmp_path / "api.h5").status == "completed"
+    res, api = load_results(out), load_results(tmp_path / "api.h5")
+    assert res.channels == api.channels
+    for name in res.channels:
+        np.testing.assert_array_equal(res[name], api[name], err_msg=name)
+    s = summary(res)
+    for w in (1, 2):
+        for side in ("left", "right"):
+            row = re.search(rf"wheelset{w} {side}\s+(\S+)\s+(\S+)\s+(\S+)%", text)
+            d = s[f"wheelset{w}/{side}"]
+            assert float(row[1]) == pytest.approx(d["max_Y_Q"], abs=5e-4)  # 3 decimals
+            assert float(row[2]) == pytest.approx(d["min_nadal_margin"], abs=5e-4)
+            assert float(row[3]) == pytest.approx(100 * d["flange_contact_share"], abs=0.05)
+        aoa = re.search(rf"wheelset{w} max \|angle of attack\|: (\S+) mrad", text)
+        assert float(aoa[1]) == pytest.approx(s[f"wheelset{w}"]["max_abs_aoa"] * 1e3, abs=5e-3)
+    rr = float(re.search(r"mean running resistance: (\S+) N", text)[1])
+    assert rr == pytest.approx(s["bogie"]["mean_running_resistance"], abs=0.05)  # 1 decimal
+    fp = float(re.search(r"mean friction power: (\S+) kW", text)[1])
+    assert fp == pytest.approx(s["bogie"]["mean_friction_power"] / 1e3, abs=5e-3)
+
+
 def test_invalid_scenario_writes_nothing(tmp_path, capsys):
     sc = tmp_path / "bad.yaml"
     sc.write_text(SCENARIO.replace("speed_kmh", "speed_kph"))

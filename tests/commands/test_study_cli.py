@@ -6,6 +6,7 @@ import csv
 
 import pytest
 
+from bogiesim.analysis import analytic
 from bogiesim.cli import main
 from bogiesim.commands.study import read_csv
 
@@ -46,6 +47,30 @@ def test_quick_numbers_are_physical(study_dir):
     assert f4["kS_PKS_sim"] == pytest.approx(f4["kS_TKS_sim"], rel=0.01)
     cu = read_csv(study_dir / "curving.csv")
     assert set(cu["status"]) == {"completed"} and cu["max_YQ"].size == 4
+
+
+def test_fig4b_and_fig6b_rows_are_the_rig_api(study_dir):
+    """Each row of fig4b.csv and fig6b.csv against the flange-contact rig run through the API
+    at that row's inputs (bogiesim.experiments.flange_contact.run_case, the paper's Q, psi,
+    Y_G, mu): the study adds the sweep and the file only. The CSV prints 10 significant
+    digits: rtol 1e-9."""
+    from bogiesim.experiments import flange_contact as fc
+
+    p = analytic.PAPER
+    f4 = read_csv(study_dir / "fig4b.csv")
+    for k, yg in enumerate(f4["Y_G_kN"]):
+        for d in fc.DESIGNS:
+            r = fc.run_case(fc.CaseSpec(d, p.Q, yg * 1e3, p.psi, p.mu, None))
+            assert f4[f"kS_{d}_sim"][k] == pytest.approx(r.k_S, rel=1e-9)
+            assert f4[f"kS_{d}_analytic"][k] == pytest.approx(r.k_S_analytic, rel=1e-9)
+    f6 = read_csv(study_dir / "fig6b.csv")
+    for k, psi in enumerate(f6["psi_rad"]):
+        tks = fc.run_case(fc.CaseSpec("TKS", p.Q, p.Y_G, psi, p.mu, None))
+        pks = fc.run_case(fc.CaseSpec("PKS", p.Q, p.Y_G, psi, p.mu, None))
+        assert f6["Mx1_sim_Nm"][k] == pytest.approx(tks.M_x, rel=1e-9)
+        assert f6["Mx2_sim_Nm"][k] == pytest.approx(pks.M_x, rel=1e-9)
+        assert f6["Mz_sim_Nm"][k] == pytest.approx(pks.M_z, rel=1e-9)
+        assert f6["K_W_sim"][k] == pytest.approx(pks.K_W, rel=1e-9)
 
 
 def test_analytic_overlays_the_study(study_dir, tmp_path):

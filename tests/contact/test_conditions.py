@@ -37,6 +37,7 @@ def test_presets_are_ordered_as_the_physics_expects():
         fx = creep_forces(
             model, 5.0, 0.0, 0.0, A, B, N, lub.flange.mu, params=lub.flange.model_params(model)
         )[0]
+        # full slip at 500 % creepage: the force is mu N to the saturation models' 1e-3
         assert -fx == pytest.approx(lub.flange.mu * N, rel=1e-3)
 
 
@@ -50,6 +51,7 @@ def test_wet_rail_lowers_the_creep_slope():
         fw = creep_forces(
             model, s, 0, 0, A, B, N, wet.tread.mu, params=wet.tread.model_params(model)
         )
+        # linear range (1e-9 creepage): the ratio is exact to the models' O(eps²) terms, 2e-3
         assert fw[0] / fd[0] == pytest.approx(
             wet.tread.creep_reduction / dry.tread.creep_reduction, rel=2e-3
         )

@@ -10,6 +10,7 @@ from bogiesim.contact.conicity import equivalent_conicity, read_delta_r_table
 def test_linear_delta_r_gives_its_cone(method):
     y = np.linspace(-10, 10, 201)
     con = equivalent_conicity(y, 2 * 0.15 * y, [1.0, 3.0, 8.0], method=method)
+    # a linear Δr is exact for both methods; 1e-6 is the quadrature (n_phase = 4000)
     np.testing.assert_allclose(con, 0.15, rtol=1e-6)
 
 
@@ -19,6 +20,7 @@ def test_offset_delta_r_same_conicity(method):
     y = np.linspace(-10, 10, 401)
     a = equivalent_conicity(y, 0.3 * y, [2.0, 4.0], method=method)
     b = equivalent_conicity(y, 0.3 * y + 0.5, [2.0, 4.0], method=method)
+    # the same quadrature on a shifted table: 1e-6
     np.testing.assert_allclose(a, b, rtol=1e-6)
 
 
@@ -39,6 +41,7 @@ def test_cubic_delta_r_against_the_exact_period():
     m = c * A**2 / (2 * (k + c * A**2))
     T = 4 * ellipk(m) / np.sqrt(k + c * A**2)
     exact = (2 * np.pi / T) ** 2
+    # the midpoint rule with n_phase = 4000 on the elliptic-integral period: 1e-4
     np.testing.assert_allclose(equivalent_conicity(y, dr, A), exact, rtol=1e-4)
     harm = equivalent_conicity(y, dr, A, method="harmonic")
     np.testing.assert_allclose(harm, k + 0.75 * c * A**2, rtol=1e-4)
@@ -80,6 +83,7 @@ def _table(tmp_path, rows, comment=True):
 def test_delta_r_table_reads_in_metres(tmp_path):
     y, dr = read_delta_r_table(_table(tmp_path, {}))
     assert y.size == 201 and y[0] == pytest.approx(-0.01) and y[-1] == pytest.approx(0.01)
+    # a linear Δr: exact up to the quadrature, 1e-6
     np.testing.assert_allclose(equivalent_conicity(y, dr, [3e-3]), 0.2, rtol=1e-6)
 
 

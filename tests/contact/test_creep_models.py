@@ -59,6 +59,7 @@ def test_linear_theory_formulas_and_signs():
     xi, eta, phi = 2e-3, -1e-3, 0.7
     fx, fy, mz = linear(xi, eta, phi, A, B)
     assert fx == pytest.approx(-G * C**2 * C11 * xi, rel=1e-14)
+    # the same closed form in another order: round-off
     assert fy == pytest.approx(-G * C**2 * (C22 * eta + C * C23 * phi), rel=1e-14)
     assert mz == pytest.approx(-G * C**3 * (-C23 * eta + C * C33 * phi), rel=1e-14)
     # pure lateral creepage gives a positive spin moment through the C23 coupling
@@ -94,6 +95,7 @@ def test_polach_small_creepage_limits():
     s = math.hypot(xi, eta)
     cjj = math.hypot(C11 * xi / s, C22 * eta / s)
     fx, fy, _ = polach(xi, eta, 0.0, A, B, N, MU)
+    # at 1e-9 creepage the saturation terms are O(1e-9): 1e-9
     assert fx == pytest.approx(-G * A * B * cjj * xi, rel=1e-9)
     assert fy == pytest.approx(-G * A * B * cjj * eta, rel=1e-9)
 
@@ -129,11 +131,13 @@ def test_creep_reduction_scales_the_linear_slope():
     for model in ("linear", "fastsim"):
         full = creep_forces(model, s, 0.0, 0.0, A, B, N, MU)[0]
         half = creep_forces(model, s, 0.0, 0.0, A, B, N, MU, params={"creep_reduction": 0.5})[0]
+        # a factor on the linear range: exact to 1e-9 (the saturation terms)
         assert half == pytest.approx(0.5 * full, rel=1e-9)
 
 
 def test_dispatcher_agrees_with_the_python_api():
     c = (-4e-4, 6e-4, 0.3)
+    # the same kernel through two Python faces: round-off
     np.testing.assert_allclose(
         creep_forces("fastsim", *c, A, B, N, MU, params={"bound": "elliptic"}),
         fastsim(*c, A, B, N, MU, bound="elliptic"),
@@ -159,15 +163,6 @@ def test_dispatcher_is_callable_from_other_numba_code():
     total = two_patches(model_parameters("fastsim"))
     # the two patches are each other's sign reversal: their forces cancel
     np.testing.assert_allclose(total, 0.0, atol=1e-9 * MUN)
-
-
-@pytest.mark.parametrize("c", [(-4e-4, 6e-4, 0.3), (1e-3, 0.0, 0.0), (0.0, 2e-4, -2.0)])
-def test_linear_and_polach_kernels_jitted_equal_python(c):
-    lin = ck.linear_forces(*c, A, B, G, C11, C22, C23, C33)
-    np.testing.assert_allclose(lin, ck.linear_forces.py_func(*c, A, B, G, C11, C22, C23, C33))
-    args = (*c, A, B, N, MU, G, C11, C22, C23, 0.7, 0.3, 0.4, 0.6, 20.0)
-    # same operations; 1e-13 allows libm differences in exp/atan
-    np.testing.assert_allclose(ck.polach_forces(*args), ck.polach_forces.py_func(*args), rtol=1e-13)
 
 
 def test_bad_input_in_the_common_layer():

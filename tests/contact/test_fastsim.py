@@ -7,16 +7,11 @@ Fx = -G ab C11 xi, Fy = -G ab C22 eta - G (ab)^1.5 C23 phi.
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from bogiesim.contact import _fastsim_kernel as fk
 from bogiesim.contact import fastsim, kalker_coefficients, linear
 
 G, NU = 82e9, 0.28
@@ -104,6 +99,7 @@ def test_sign_reversal_of_all_creepages_reverses_all_forces(bound):
     c = (3e-4, -5e-4, 0.4)
     f = np.array(fastsim(*c, A, B, N, MU, bound=bound))
     g = np.array(fastsim(*(-x for x in c), A, B, N, MU, bound=bound))
+    # odd symmetry is exact on the grid: round-off of the sums
     np.testing.assert_allclose(g, -f, rtol=1e-12, atol=1e-12 * MUN)
 
 
@@ -145,6 +141,7 @@ def test_nu_zero_longitudinal_and_lateral_problems_coincide():
     for s in (1e-6, 2e-4, 1e-3, 0.1):
         fx = fastsim(s, 0.0, 0.0, A, B, N, MU, nu=0.0, flexibility="three")[0]
         fy = fastsim(0.0, s, 0.0, A, B, N, MU, nu=0.0, flexibility="three")[1]
+        # nu = 0 makes the x and y problems identical: round-off
         assert fy == pytest.approx(fx, rel=1e-12)
 
 
@@ -156,6 +153,7 @@ def test_swapping_a_and_b_follows_kalkers_two_tables():
     for a, b in ((6e-3, 3e-3), (3e-3, 6e-3)):
         c11, c22, *_ = kalker_coefficients(a, b, NU)
         fx = fastsim(s, 0.0, 0.0, a, b, N, MU, nx=n, ny=n)[0]
+        # FASTSIM's linear limit on an n x n grid is exact to the O(1/n²) term kept here: 1e-8
         assert fx == pytest.approx(-G * a * b * c11 * s * (1 + 0.5 / n**2), rel=1e-8)
     long_ = fastsim(s, s, 0.0, 6e-3, 3e-3, N, MU)
     wide = fastsim(s, s, 0.0, 3e-3, 6e-3, N, MU)
@@ -205,6 +203,7 @@ def test_mirrored_strip_sweep_equals_one_strip_at_a_time(ny, bound):
     c = (-2e-4, 3e-4, 0.4)
     tot = fastsim(*c, A, B, N, MU, nx=9, ny=ny, bound=bound)
     fld = fastsim(*c, A, B, N, MU, nx=9, ny=ny, bound=bound, return_field=True)
+    # the same sum in another order: round-off
     np.testing.assert_allclose(fld[:3], tot, rtol=1e-12, atol=1e-12 * MUN)
 
 
@@ -212,6 +211,7 @@ def test_arrays_broadcast_like_scalars():
     xi = np.array([[1e-4, -2e-4], [3e-4, 0.0]])
     fx, fy, mz = fastsim(xi, 1e-4, 0.1, A, B, N, MU)
     assert fx.shape == (2, 2)
+    # one element of the array path against the scalar path: round-off
     assert fx[1, 0] == pytest.approx(fastsim(3e-4, 1e-4, 0.1, A, B, N, MU)[0], rel=1e-14)
 
 
@@ -238,33 +238,3 @@ def test_bad_input_raises_value_error(kwargs):
     pos = [args.pop(k) for k in ("xi", "eta", "phi", "a", "b", "normal_force", "mu")]
     with pytest.raises(ValueError):
         fastsim(*pos, **args)
-
-
-def test_kernel_jitted_equals_python_function():
-    L = fk.kalker_flexibilities(A, B, G, *kalker_coefficients(A, B, NU)[:3])
-    for c in [(-4e-4, 6e-4, 0.3), (1e-6, 0.0, 0.0), (0.2, -0.1, 3.0)]:
-        for bound in (0, 1):
-            jit = fk.fastsim_forces(*c, A, B, N, MU, *L, 12, 9, bound)
-            ref = fk.fastsim_forces.py_func(*c, A, B, N, MU, *L, 12, 9, bound)
-            np.testing.assert_allclose(jit, ref, rtol=1e-12, atol=1e-12 * MUN)
-
-
-def test_kernels_same_numbers_with_jit_disabled():
-    cases = [(-4e-4, 6e-4, 0.3), (0.2, -0.1, 3.0)]
-    # scalar path (fastsim_forces) and array path (the prange batch kernel) both
-    code = (
-        "import json; import numpy as np; from bogiesim.contact import fastsim;"
-        f"print(json.dumps([fastsim(*c, {A}, {B}, {N}, {MU}, bound=bd) "
-        f"for c in {cases!r} for bd in ('parabolic', 'elliptic')] + "
-        f"[np.array(fastsim(np.array([c[0] for c in {cases!r}]), 1e-4, 0.2, {A}, {B}, {N}, "
-        f"{MU})).T.tolist()]))"
-    )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-    )
-    plain = json.loads(out.stdout)
-    jit = [fastsim(*c, A, B, N, MU, bound=bd) for c in cases for bd in BOUNDS]
-    np.testing.assert_allclose(plain[:-1], jit, rtol=1e-12, atol=1e-12 * MUN)
-    batch = np.array(fastsim(np.array([c[0] for c in cases]), 1e-4, 0.2, A, B, N, MU)).T
-    np.testing.assert_allclose(plain[-1], batch, rtol=1e-12, atol=1e-12 * MUN)

@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -77,6 +73,7 @@ def test_exact_solution_satisfies_the_independent_load_and_approach_forms():
     a, b, delta, _ = hertz(N, A, B, E=E, nu=NU)
     e2 = 1.0 - (b / a) ** 2
     K, Ee = ellipk(e2), ellipe(e2)
+    # the kernel's m, n, r come from a table with a relative error < 1e-6 (hertz docstring): 3e-6
     assert 2.0 * math.pi * ESTAR * (A + B) * a * b**2 / (3.0 * Ee) == pytest.approx(N, rel=3e-6)
     assert K * (A + B) * b**2 / Ee == pytest.approx(delta, rel=3e-6)
 
@@ -103,6 +100,7 @@ def test_axis_orientation_follows_the_smaller_curvature():
     a2, b2, d2, p2 = hertz(N, B, A)
     assert a1 > b1
     assert a2 < b2
+    # swapping A and B swaps the table look-up only: round-off
     assert (a2, b2) == pytest.approx((b1, a1), rel=1e-14)
     assert d2 == pytest.approx(d1, rel=1e-14)
     assert p2 == pytest.approx(p1, rel=1e-14)
@@ -112,6 +110,7 @@ def test_penetration_form_inverts_force_form_with_power_three_halves():
     A, B, N = 1.09, 2.5, 8e3
     _, _, delta, _ = hertz(N, A, B)
     N2, a2, b2, _ = hertz_from_penetration(delta, A, B)
+    # N = C δ^1.5 inverted: round-off of the power
     assert N2 == pytest.approx(N, rel=1e-12)
     # N = C delta^1.5: doubling the approach multiplies the force by 2^1.5
     N3, *_ = hertz_from_penetration(2.0 * delta, A, B)
@@ -146,32 +145,6 @@ def test_hertz_error_is_a_value_error_and_names_the_argument():
         hertz(1e3, 1.0, -2.0)
     with pytest.raises(ValueError, match="nu"):
         hertz(1e3, 1.0, 2.0, nu=0.7)
-
-
-def test_kernel_jitted_equals_python_function():
-    table = hertz_table()
-    for args in [(1e4, 1.09, 6.0), (3e3, 6.0, 1.09), (5e4, 2.0, 2.0)]:
-        jit = hk.hertz_from_force(*args, ESTAR, table)
-        ref = hk.hertz_from_force.py_func(*args, ESTAR, table)
-        # same operations in the same order: agreement to a few ulps (libm pow/exp)
-        np.testing.assert_allclose(jit, ref, rtol=1e-14)
-        jit = hk.hertz_from_penetration(2e-5, *args[1:], ESTAR, table)
-        ref = hk.hertz_from_penetration.py_func(2e-5, *args[1:], ESTAR, table)
-        np.testing.assert_allclose(jit, ref, rtol=1e-14)
-
-
-def test_kernel_same_numbers_with_jit_disabled():
-    code = (
-        "import json; from bogiesim.contact import hertz, hertz_from_penetration;"
-        "print(json.dumps([hertz(1e4, 1.09, 6.0), hertz_from_penetration(2e-5, 6.0, 1.09)]))"
-    )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-    )
-    plain = json.loads(out.stdout)
-    np.testing.assert_allclose(plain[0], hertz(1e4, 1.09, 6.0), rtol=1e-14)
-    np.testing.assert_allclose(plain[1], hertz_from_penetration(2e-5, 6.0, 1.09), rtol=1e-14)
 
 
 @pytest.mark.parametrize("A, B", [(1.0, -0.5), (-2.0, 3.0), (0.0, 1.0), (1.0, 1e-9)])

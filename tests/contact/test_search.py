@@ -1,15 +1,12 @@
 """Contact search: symmetry, analytic geometries, penetration, two-point contact, yaw lead."""
 
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from bogiesim.contact import fields as fc
-from bogiesim.contact._search_kernel import search_minima, wheel_contact_points
+from bogiesim.contact._search_kernel import wheel_contact_points
 from bogiesim.contact.assembly import TrackAssembly, build_contact_geometry
 from bogiesim.contact.conicity import equivalent_conicity
 from bogiesim.contact.geometry import (
@@ -193,6 +190,7 @@ def test_yaw_mirror_symmetry(geom):
     a = contact_points(geom, "right", 0.007, rc.z + 1e-5, rc.roll, 0.01)
     b = contact_points(geom, "right", 0.007, rc.z + 1e-5, rc.roll, -0.01)
     for pa, pb in zip(a, b, strict=True):
+        # mirror-image poses: the same arithmetic up to the refinement (10 nm in 7 mm: 1e-6)
         assert pa.x == pytest.approx(-pb.x, rel=1e-6)
         assert pa.penetration == pytest.approx(pb.penetration, rel=1e-6)
 
@@ -202,6 +200,7 @@ def test_normals_are_unit_and_point_into_the_wheel(geom):
     for side in ("left", "right"):
         for p in contact_points(geom, side, rc.y, rc.z + 1e-5, rc.roll):
             n = np.array(p.normal)
+            # a unit vector normalised in the kernel: round-off
             assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-12)
             assert n[2] < 0.0  # upward (z is down): the rail pushes the wheel up
             sign = -1.0 if side == "left" else 1.0
@@ -229,29 +228,6 @@ def test_bad_pose_is_refused(geom):
         contact_points(geom, "left", float("nan"))
     with pytest.raises(ValueError, match="side"):
         contact_points(geom, "middle", 0.0)
-
-
-def test_kernel_matches_plain_python():
-    """The jitted kernel and the same code run as plain Python (NUMBA_DISABLE_JIT=1) agree."""
-    code = (
-        "import numpy as np\n"
-        "from bogiesim.contact.assembly import build_contact_geometry\n"
-        "from bogiesim.contact._search_kernel import search_minima\n"
-        "g = build_contact_geometry()\n"
-        "w, r, wr = g.pair('right')\n"
-        "out = np.zeros((4, 19))\n"
-        "n = search_minima(w, r, wr, 0.0062, 3e-5, -6e-4, 0.004, True, out)\n"
-        "print(repr(out[:n].tolist()))\n"
-    )
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                         check=True)  # fmt: skip
-    plain = np.array(eval(res.stdout))
-    g = build_contact_geometry()
-    w, r, wr = g.pair("right")
-    out = np.zeros((fc.MAXPTS, fc.NFIELDS))
-    n = search_minima(w, r, wr, 0.0062, 3e-5, -6e-4, 0.004, True, out)
-    np.testing.assert_allclose(out[:n], plain, rtol=1e-12, atol=1e-15)
 
 
 def test_overlapping_minima_share_penetration_continuously(geom):

@@ -32,8 +32,10 @@ def test_runs_complete_and_reach_the_steady_curve(irw_rows):
         # the leading outer wheel runs in flange contact in this curve (R = 250 m, 0.79 m/s^2
         # uncompensated): a flange normal force of tens of kN
         assert row["lead_flange_normal_force_N"] > 5e3
-        # safe curving: Y/Q well below Nadal's limit
-        assert 0.0 < row["max_YQ"] < 1.0 and row["min_nadal_margin"] > 0.3
+        # safe curving: the derailment quotient below EN 14363's limit (Y/Q)_lim = 0.8 for
+        # R >= 250 m, and more than 0.3 below Nadal's limit (~1.3) at every sample (0.42
+        # and 0.9 measured)
+        assert 0.0 < row["max_YQ"] < 0.8 and row["min_nadal_margin"] > 0.3
 
 
 def test_pks_flange_dissipates_less_than_tks(irw_rows):
@@ -47,14 +49,6 @@ def test_pks_flange_dissipates_less_than_tks(irw_rows):
     assert pks["lead_flange_friction_power_W"] < tks["lead_flange_friction_power_W"]
     # and the running resistance (all contacts) is lower too
     assert pks["running_resistance_N"] < tks["running_resistance_N"]
-
-
-def test_running_resistance_is_the_friction_power_over_speed(irw_rows):
-    # criteria/running_resistance = total friction power / V (issue 5); the tread and
-    # flange sums cover every contact, so their sum over V is it (to the output rounding)
-    for row in irw_rows.values():
-        total = row["tread_friction_power_W"] + row["flange_friction_power_W"]
-        assert row["running_resistance_N"] == pytest.approx(total / (70.0 / 3.6), rel=1e-6)
 
 
 def test_bad_scenario_type_is_refused(tmp_path):

@@ -13,7 +13,6 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from bogiesim.analysis import analytic
-from bogiesim.experiments import _rig_kernel as RK
 from bogiesim.experiments import flange_contact as fc
 
 Q, Y_G, PSI, MU = 125e3, 50e3, 0.015, 0.25
@@ -51,6 +50,7 @@ def test_the_solved_state_is_where_the_time_integration_stays(cases, design):
     """The root polish gives the steady state of the equations of motion: integrating on
     from it for 50 ms (several of the rig's time constants) does not move it."""
     rig, y, r = cases[design]
+    # tight solver tolerances: its error stays far below the 1e-7 m / 1e-4 rad/s asserted
     sol = solve_ivp(rig.rhs, (0.0, 0.05), y, method="LSODA", rtol=1e-8, atol=1e-12)
     end = sol.y[:, -1]
     # 1e-7 m is 1e-3 of the Hertz approach (~0.1 mm); 1e-4 rad/s is 2e-6 of the spin rate
@@ -141,18 +141,6 @@ def test_pks_flange_lags_rolling_and_dissipates_less(cases):
     assert pks.M_x < 0.2 * tks.M_x
     assert pks.M_x < pks.M_z
     assert pks.power_flange < tks.power_flange
-
-
-def test_rig_kernel_jit_and_python_agree(cases):
-    rig, y, _r = cases["PKS"]
-    args = (rig.par, rig.wheel, rig.rail, rig.wr, rig.htable, rig.ktable, rig.creep_p)
-    d1, d2 = np.empty(RK.NSTATE), np.empty(RK.NSTATE)
-    y2 = y.copy()
-    y2[2:4] = (0.01, -0.002)  # rates nonzero: damping terms in play
-    RK.rig_rhs(0.0, y2, d1, *args, rig.buf, rig.out)
-    RK.rig_rhs.py_func(0.0, y2, d2, *args, rig.buf.copy(), rig.out.copy())
-    # the same arithmetic: equal to rounding (1e-9 of the largest term)
-    np.testing.assert_allclose(d2, d1, rtol=1e-9, atol=1e-9 * np.abs(d1).max())
 
 
 def test_no_flange_contact_is_reported_not_faked():

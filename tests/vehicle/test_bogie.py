@@ -49,6 +49,7 @@ def test_spin_map_regions_act_on_the_right_bodies():
 def test_spin_inertia_is_shared_not_created(design):
     """Every design has the wheelset's spin inertia (paper Table 2: 140 kg m^2) in total."""
     inertia = spin_inertias(design, 140.0, 6.0)
+    # sums of the spin bodies' inertias: round-off
     np.testing.assert_allclose(inertia.reshape(2, -1).sum(axis=1), 140.0, rtol=1e-12)
     if design.flange == "free":
         assert np.count_nonzero(inertia == 6.0) == 4

@@ -43,6 +43,7 @@ def test_carbody_share_gives_the_axle_load(vehicle):
     assert vehicle.bogie_mass == 6360.0
     assert vehicle.carbody_share_mass == 21240.0
     per_wheelset = (vehicle.carbody_share_mass + vehicle.bogie_mass) / 2
+    # exact decimals: round-off
     assert per_wheelset == pytest.approx(13800.0, rel=1e-15)
     # static wheel load Q = 13.8 t g / 2 (issue 5, static equilibrium test)
     assert vehicle.wheel_load == pytest.approx(13800 * G_STANDARD / 2, rel=1e-15)
@@ -64,6 +65,7 @@ def test_bump_stop_force_table(vehicle):
     assert bs.force_at(0.020) == 0.0
     assert bs.force_at(0.040) == pytest.approx(-3730.0, rel=1e-12)
     assert bs.force_at(-0.040) == pytest.approx(3730.0, rel=1e-12)
+    # the table's own values: round-off of the interpolation
     np.testing.assert_allclose(-bs.force_at(np.array(bs.displacement)), bs.force, rtol=1e-12)
     # beyond the table: continued with its last slope (stiff end stop), still monotonic
     assert -bs.force_at(0.070) > -bs.force_at(0.065)
