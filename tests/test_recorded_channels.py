@@ -149,6 +149,11 @@ def test_channels_are_the_kernels_values(runs):
     assert sorted(expected) == sorted(res.channels)
     for name, values in expected.items():
         np.testing.assert_allclose(res[name], values, rtol=1e-12, atol=1e-12, err_msg=name)
+    # the track channels by hand: s = 10 m + V t into a right curve of 250 m with the left
+    # (outer) rail 110 mm higher
+    np.testing.assert_allclose(res["distance"], 10.0 + model.speed * res.time, rtol=1e-12)
+    np.testing.assert_allclose(res["track/curvature"], 1.0 / 250.0, rtol=1e-12)
+    np.testing.assert_allclose(res["track/cant"], 0.110, rtol=1e-12)
     # the friction power and T-gamma totals are the sums of the regions' channels
     for q in ("friction_power", "tgamma"):
         regions = [n for n in res.channels if n.startswith("contacts/") and n.endswith(f"/{q}")]

@@ -22,36 +22,51 @@ from bogiesim.contact._search_kernel import rigid_pose
 from bogiesim.contact.fields import (
     F_A,
     F_B,
+    F_GAMMA,
     F_NX,
     F_NY,
     F_NZ,
     F_PEN,
     F_R,
     F_REGION,
+    F_S,
+    F_U,
     F_X,
     F_Y,
+    F_YTRACK,
     F_Z,
     MAXPTS,
     NFIELDS,
     WR_D,
     WR_SIDE,
 )
-from bogiesim.scenario import load_scenario
+from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation import _rhs_kernel as K
-from bogiesim.simulation.model import CONTACT_DAMPING, E_STEEL, NU_STEEL, build_model
+from bogiesim.simulation.model import build_model
+
+#: steel (docs/architecture.md, "Default materials") and the Hunt-Crossley factor
+#: alpha = 10 s/m of docs/dynamics.md, typed here (not imported from the model they check)
+E_STEEL, NU_STEEL, ALPHA = 210e9, 0.28, 10.0
 
 SCENARIOS = "scenarios/curve_R250_tks_independent.yaml"
 
 
-def curve_model():
+def curve_scenario(rail_condition: str = "dry"):
     """TKS independent wheels (one spin body per wheel, no ring bearing torque), both
     wheelsets in the full R = 250 m curve (bogie centre at 85 m: 60 m of tangent and
     transition behind, wheelsets at 83.7 and 86.3 m)."""
     from pathlib import Path
 
-    sc = load_scenario(Path(__file__).resolve().parents[1] / SCENARIOS)
-    sc = dataclasses.replace(sc, run=dataclasses.replace(sc.run, start_distance=85.0))
-    return build_model(sc)
+    scenarios = Path(__file__).resolve().parents[1] / "scenarios"
+    sc = scenario_from_text(
+        f"extends: {Path(SCENARIOS).name}\ncontact: {{rail_condition: {rail_condition}}}\n",
+        source=scenarios / "variant.yaml",
+    )
+    return dataclasses.replace(sc, run=dataclasses.replace(sc.run, start_distance=85.0))
+
+
+def curve_model(rail_condition: str = "dry"):
+    return build_model(curve_scenario(rail_condition))
 
 
 def flanging_state(model):
@@ -119,6 +134,17 @@ SUMS = {
 }
 
 
+#: record columns of the region's most loaded point: from the forces, from the search
+MOST_LOADED_KERNEL = {
+    K.C_XI: W.K_XI, K.C_ETA: W.K_ETA, K.C_PHI: W.K_PHI, K.C_A: W.K_A, K.C_B: W.K_B,
+    K.C_VX: W.K_VX, K.C_VY: W.K_VY, K.C_VZ: W.K_VZ,
+}  # fmt: skip
+MOST_LOADED_SEARCH = {
+    K.C_PEN: F_PEN, K.C_YTRACK: F_YTRACK, K.C_S: F_S, K.C_U: F_U, K.C_GAMMA: F_GAMMA,
+    K.C_LEAD: F_X, K.C_R: F_R,
+}  # fmt: skip
+
+
 def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
     """The right-hand side's per-region records are the sums of the points' forces (the
     recorder's part; the points themselves are checked against the physics below) and each
@@ -132,6 +158,7 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
     buf = np.zeros((MAXPTS, NFIELDS))
     out = np.zeros((MAXPTS, W.NK))
     checked = 0
+    wheelset_fy = [0.0, 0.0]
     for iw in range(2):
         for side in range(2):
             n = call(W.wheel_contact, model, y, iw, side, buf, out)
@@ -146,10 +173,35 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
                     assert got == pytest.approx(rec[c], rel=1e-9, abs=1e-6), (iw, side, reg, c)
                     checked += bool(rows)
                 axial += sum(out[k, W.K_MAX] for k in rows)
+                if not rows:
+                    continue
+                # T-gamma: the sum of |Fx xi + Fy eta| over the points
+                tg = sum(abs(out[k, W.K_FX] * out[k, W.K_XI] + out[k, W.K_FY] * out[k, W.K_ETA])
+                         for k in rows)  # fmt: skip
+                assert rec[K.C_TGAMMA] == pytest.approx(tg, rel=1e-9, abs=1e-9)
+                # the geometry and creepages of the region's most loaded point
+                top = max(rows, key=lambda k: out[k, W.K_N])
+                for c, kc in MOST_LOADED_KERNEL.items():
+                    assert rec[c] == out[top, kc], (iw, side, reg, c)
+                for c, fc in MOST_LOADED_SEARCH.items():
+                    assert rec[c] == buf[top, fc], (iw, side, reg, c)
             # the spin body of this wheel (independent wheels, fixed flanges: one per wheel)
             k_spin = model.spin_of[iw, side, 0]
             torque = ev.dydt[K.SPIN0 + k_spin] * model.spin_inertia[k_spin]
             assert torque == pytest.approx(-axial, rel=1e-9, abs=1e-6)
+            # the wheel's Y (on the rail, toward its field side) and Q (down on the rail)
+            act = [k for k in range(n) if out[k, W.K_ACTIVE]]
+            fy, fz = sum(out[k, W.K_FCY] for k in act), sum(out[k, W.K_FCZ] for k in act)
+            field = -1.0 if side == 0 else 1.0  # the left wheel's field side is -y
+            assert ev.wheels[iw, side, K.W_Y] == pytest.approx(-field * fy, rel=1e-9, abs=1e-6)
+            assert ev.wheels[iw, side, K.W_Q] == pytest.approx(-fz, rel=1e-9, abs=1e-6)
+            assert ev.wheels[iw, side, K.W_Q] > 0.0
+            wheelset_fy[iw] += fy
+        li = local_inputs(model, y, iw)
+        assert ev.wheelsets[iw, K.S_AOA] == pytest.approx(li["wl"], abs=1e-12)
+        assert ev.wheelsets[iw, K.S_YREL] == pytest.approx(li["yl"], abs=1e-12)
+        # the track-shifting force: the wheelset's push on the track, +y
+        assert ev.wheelsets[iw, K.S_H] == pytest.approx(-wheelset_fy[iw], rel=1e-9, abs=1e-6)
     assert checked >= 3 * len(SUMS)  # treads of all four wheels and one flange compared
 
 
@@ -175,7 +227,7 @@ def _point_physics_by_hand(model, sc, li, wr, spin, buf_row, out_row):
     phi = (omega @ n + kap * V * n[2]) / V
     N0, a, b, _ = hertz_from_penetration(buf_row[F_PEN], buf_row[F_A], buf_row[F_B],
                                          E=E_STEEL, nu=NU_STEEL)  # fmt: skip
-    N = N0 * (1.0 + CONTACT_DAMPING * -(slip @ n))
+    N = N0 * (1.0 + ALPHA * -(slip @ n))
     cond = model.rail_condition.region(reg)
     mu = cond.mu
     params = {**cond.model_params(sc.contact.model, speed=V), **sc.contact.parameters}
@@ -190,21 +242,21 @@ def _point_physics_by_hand(model, sc, li, wr, spin, buf_row, out_row):
         W.K_FCX: F[0], W.K_FCY: F[1], W.K_FCZ: F[2], W.K_MCX: M[0], W.K_MCY: M[1],
         W.K_MCZ: M[2], W.K_MAX: M @ e_axle, W.K_T1X: t1[0], W.K_T1Y: t1[1], W.K_T1Z: t1[2],
         W.K_T2X: t2[0], W.K_T2Y: t2[1], W.K_T2Z: t2[2], W.K_RX: r[0], W.K_RY: r[1],
-        W.K_RZ: r[2],
+        W.K_RZ: r[2], W.K_POWER: -V * (Fx * xi + Fy * eta + Mz * phi),
     }  # fmt: skip
 
 
-def test_point_forces_follow_the_documented_physics():
+@pytest.mark.parametrize("rail_condition", ["dry", "lubricated_flange"])
+def test_point_forces_follow_the_documented_physics(rail_condition):
     """Every point in contact of the four wheels at the flanging state (tread, root and flange
     points, every rate nonzero): slip velocity, creepages, Hertz normal force with its
-    Hunt-Crossley factor, creep forces of the region's friction, the total force, its moment
-    about the wheelset centre and the axial part that drives the spin body, each against
-    the by-hand value. 1e-9 relative (1e-6 absolute for the components near zero): the same
-    formulas evaluated in another order."""
-    from pathlib import Path
-
-    sc = load_scenario(Path(__file__).resolve().parents[1] / SCENARIOS)
-    model = curve_model()
+    Hunt-Crossley factor, creep forces of the region's friction and creep parameters (a
+    lubricated flange has its own), the total force, its moment about the wheelset centre
+    and the axial part that drives the spin body, each against the by-hand value. 1e-9
+    relative (1e-6 absolute for the components near zero): the same formulas evaluated in
+    another order."""
+    sc = curve_scenario(rail_condition)
+    model = build_model(sc)
     y = flanging_state(model)
     buf = np.zeros((MAXPTS, NFIELDS))
     out = np.zeros((MAXPTS, W.NK))

@@ -24,8 +24,9 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from bogiesim.contact import fields as fc
-from bogiesim.contact._search_kernel import search_minima
+from bogiesim.contact._search_kernel import rigid_pose, search_minima
 from bogiesim.contact.assembly import build_contact_geometry
+from bogiesim.simulation._rhs_kernel import datum_gap
 
 DS_DENSE = 1e-5  # [m] oracle sampling
 #: agreement of the refined position: the kernel stops within 10 nm (_S_TOL); both sides
@@ -93,12 +94,17 @@ def oracle_minima(wheel, rail, wr, pose):
             continue  # closer to a saddle than the scan resolves
         if s[i] - s[0] < ds or s[-1] - s[i] < ds:
             continue  # within one strip of the searched range's end
-        res = minimize_scalar(
-            lambda x: oracle_gap(wheel, rail, wr, np.array([x]), pose)[0][0],
-            bounds=(s[i - 1], s[i + 1]), method="bounded", options={"xatol": 1e-10},
-        )  # fmt: skip
-        found.append((res.x, res.fun))
+        found.append(refined_minimum(wheel, rail, wr, pose, s[i - 1], s[i + 1]))
     return found
+
+
+def refined_minimum(wheel, rail, wr, pose, lo, hi):
+    """(s, gap) of the oracle gap's minimum on [lo, hi] (bounded scalar minimisation)."""
+    res = minimize_scalar(
+        lambda x: oracle_gap(wheel, rail, wr, np.array([x]), pose)[0][0],
+        bounds=(lo, hi), method="bounded", options={"xatol": 1e-10},
+    )  # fmt: skip
+    return res.x, res.fun
 
 
 def kernel_points(wheel, rail, wr, pose):
@@ -166,3 +172,70 @@ def test_minimum_on_the_first_or_last_interior_strip(geom, end, offset, y_ws):
     minima = oracle_minima(wheel, rail, narrow, pose)
     assert any(abs(s - s_min) < POS_TOL for s, _ in minima)
     assert_found(minima, kernel_points(wheel, rail, narrow, pose), wheel, rail, narrow, pose)
+
+
+@pytest.mark.parametrize("end", ["low", "high"])
+def test_smallest_gap_at_an_end_of_the_scan_is_reported(geom, end):
+    """With the searched range narrowed to one side of the only minimum, the gap falls
+    toward one end of the range and has no interior minimum: the search (open minima
+    included) reports that end, with the oracle's gap there, so that the smallest gap stays
+    a continuous function of the pose (what rigid_pose needs)."""
+    wheel, rail, wr = geom.pair("right")
+    pose = (0.003, 0.0, 0.0, 0.004)
+    ds = wr[fc.WR_DS]
+    (s_min, _), *_ = sorted(oracle_minima(wheel, rail, wr, pose), key=lambda m: m[1])
+    narrow = wr.copy()
+    if end == "low":
+        narrow[fc.WR_SLO], narrow[fc.WR_SHI] = s_min + 3 * ds, s_min + 13 * ds
+    else:
+        narrow[fc.WR_SLO], narrow[fc.WR_SHI] = s_min - 13 * ds, s_min - 3 * ds
+    assert oracle_minima(wheel, rail, narrow, pose) == []
+    pts = kernel_points(wheel, rail, narrow, pose)
+    assert len(pts) == 1
+    s_end = narrow[fc.WR_SLO] if end == "low" else narrow[fc.WR_SHI]
+    assert pts[0, fc.F_S] == pytest.approx(s_end, abs=1e-12)  # the end strip itself
+    g_end, _ = oracle_gap(wheel, rail, narrow, np.array([s_end]), pose)
+    assert pts[0, fc.F_GAP] == pytest.approx(g_end[0], abs=GAP_TOL)
+    s_all = np.linspace(narrow[fc.WR_SLO], narrow[fc.WR_SHI], 500)
+    dense, _ = oracle_gap(wheel, rail, narrow, s_all, pose)
+    assert g_end[0] <= dense.min() + GAP_TOL
+
+
+@pytest.mark.parametrize("y_ws", [0.0, 0.003, 0.0075, -0.009])
+def test_rigid_pose_touches_both_rails(geom, y_ws):
+    """rigid_pose's (z, roll) put the smallest oracle gap (refined) of both wheels at zero
+    within its tolerance, 1e-10 m, plus the oracle's GAP_TOL; with one iteration it does not
+    claim convergence."""
+    wl, rl, wr_l = geom.pair("left")
+    wr_, rr, wr_r = geom.pair("right")
+    z, roll, ok = rigid_pose(wl, rl, wr_l, wr_, rr, wr_r, y_ws, 0.002, 1e-10, 50)
+    assert ok
+    for wheel, rail, wr in ((wl, rl, wr_l), (wr_, rr, wr_r)):
+        s = np.arange(wr[fc.WR_SLO], wr[fc.WR_SHI], DS_DENSE)
+        pose = (y_ws, z, roll, 0.002)
+        g, u = oracle_gap(wheel, rail, wr, s, pose)
+        g[(u < rail.x0) | (u > rail.x_end)] = np.inf  # over the rail head only
+        i = int(np.argmin(g))
+        _, g_min = refined_minimum(wheel, rail, wr, pose, s[i - 1], s[i + 1])
+        assert abs(g_min) < 1e-10 + GAP_TOL
+    assert not rigid_pose(wl, rl, wr_l, wr_, rr, wr_r, y_ws, 0.002, 1e-15, 1)[2]
+
+
+def test_rigid_pose_reports_failure_without_a_touching_roll():
+    """100 mm to the right the wheels cannot both touch at any roll within ±0.03 rad."""
+    g = build_contact_geometry("S1002", "UIC60")
+    wl, rl, wr_l = g.pair("left")
+    wr_, rr, wr_r = g.pair("right")
+    assert not rigid_pose(wl, rl, wr_l, wr_, rr, wr_r, 0.1, 0.0, 1e-10, 50)[2]
+
+
+@pytest.mark.parametrize("pose", [(0.0, -0.03, 0.0), (0.004, -0.02, 0.01), (-0.008, 0.001, -0.012)])
+def test_datum_gap_is_the_gap_of_the_tread_datum(geom, pose):
+    """The wheel-lift fallback (bogiesim.simulation._rhs_kernel.datum_gap): the vertical gap
+    of the tread datum circle's lowest point to the rail, which is the oracle's trace-line
+    gap at s = 0 of the unyawed wheelset (S1002: F(0) = 0, the datum)."""
+    wheel, rail, wr = geom.pair("right")
+    assert wheel(0.0)[0] == pytest.approx(0.0, abs=1e-9)  # the datum is the profile's zero
+    y_ws, z_ws, roll = pose
+    want, _ = oracle_gap(wheel, rail, wr, np.array([0.0]), (y_ws, z_ws, roll, 0.0))
+    assert datum_gap(rail, wr, y_ws, z_ws, roll) == pytest.approx(want[0], abs=1e-9)
