@@ -24,7 +24,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from bogiesim.contact import fields as fc
-from bogiesim.contact._search_kernel import rigid_pose, search_minima
+from bogiesim.contact._search_kernel import min_gap, rigid_pose, search_minima
 from bogiesim.contact.assembly import build_contact_geometry
 from bogiesim.simulation._rhs_kernel import datum_gap
 
@@ -122,8 +122,15 @@ def assert_found(minima, pts, wheel, rail, wr, pose):
             k = int(np.argmin(np.abs(s_k - s_o))) if s_k.size else -1
             assert k >= 0 and abs(s_k[k] - s_o) < POS_TOL, (pose, s_o, s_k)
             assert pts[k, fc.F_GAP] == pytest.approx(g_o, abs=GAP_TOL), (pose, s_o)
-    g_at, _ = oracle_gap(wheel, rail, wr, s_k, pose)
+    g_at, u_at = oracle_gap(wheel, rail, wr, s_k, pose)
     np.testing.assert_allclose(pts[:, fc.F_GAP], g_at, atol=GAP_TOL, err_msg=str(pose))
+    # a point's normal penetration is its vertical overlap times the cosine of the rail slope
+    # (the surfaces are parallel at a minimum); an open minimum's is its negative clearance.
+    # Only where the point does not share an overlap with a neighbour (search_minima).
+    cos_rail = 1.0 / np.sqrt(1.0 + rail(u_at)[1] ** 2)
+    alone = (g_at > 0.0) | (np.sum(g_at < 0.0) == 1)
+    np.testing.assert_allclose(pts[alone, fc.F_PEN], -(g_at * cos_rail)[alone], rtol=1e-9,
+                               atol=GAP_TOL, err_msg=str(pose))  # fmt: skip
 
 
 def random_poses(rng, n):
@@ -239,3 +246,11 @@ def test_datum_gap_is_the_gap_of_the_tread_datum(geom, pose):
     y_ws, z_ws, roll = pose
     want, _ = oracle_gap(wheel, rail, wr, np.array([0.0]), (y_ws, z_ws, roll, 0.0))
     assert datum_gap(rail, wr, y_ws, z_ws, roll) == pytest.approx(want[0], abs=1e-9)
+
+
+def test_min_gap_without_a_minimum(geom):
+    """A wheel half a metre beside its rail has no strip over the rail head: min_gap reports
+    no minimum (1 m, row -1), whatever the work array holds."""
+    wheel, rail, wr = geom.pair("right")
+    work = np.full((fc.MAXPTS, fc.NFIELDS), -0.5)  # stale rows must not be reported
+    assert min_gap(wheel, rail, wr, -0.5, 0.0, 0.0, 0.0, work) == (1.0, -1)

@@ -25,6 +25,7 @@ import math
 import random
 import re
 import shutil
+import sqlite3
 import subprocess
 import sys
 import tarfile
@@ -152,6 +153,45 @@ def select(db: WorkDB, mod: Module, tree: Path, include: list[str], seed: int) -
     db.set_multiple_results(skip, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
                                              output="not sampled"))  # fmt: skip
     return len(planned), len(chosen)
+
+
+def retest_survivors(args, modules, run, tree, base_cache, meta_file, out) -> int:
+    """Replace the scratch tree's tests with those of ``--ref`` and run the survivors again."""
+    fresh = tree.parent / "retest"
+    desc = prepare_tree(args.ref, fresh)
+    changed = [
+        str(p.relative_to(fresh))
+        for p in (fresh / "src").rglob("*.py")
+        if not (tree / p.relative_to(fresh)).exists()
+        or (tree / p.relative_to(fresh)).read_bytes() != p.read_bytes()
+    ]
+    if changed:
+        sys.exit(f"the sources changed since the run ({', '.join(changed)}): start a new run")
+    shutil.rmtree(tree / "tests")
+    shutil.copytree(fresh / "tests", tree / "tests")
+    shutil.rmtree(fresh)
+    shutil.rmtree(base_cache, ignore_errors=True)
+    meta = tomllib.loads(meta_file.read_text(encoding="utf-8"))
+    modules = [m for m in modules if m.key in meta["counts"]]
+    tests = sorted({t for m in modules for t in existing_tests(tree, m.tests)})
+    print(f"survivors retested with the tests of {desc}: warm-up of {len(tests)} files", flush=True)
+    warm_up(tree, base_cache, tests)
+    for mod in modules:
+        cfg_file = session_config(tree, mod, float(run["timeout_s"]), base_cache)
+        session = tree / ".mutation" / f"{mod.key}.sqlite"
+        with sqlite3.connect(session) as con:
+            n = con.execute("DELETE FROM work_results WHERE test_outcome = 'SURVIVED'").rowcount
+        print(f"{mod.key}: {n} survivors again", flush=True)
+        if n:
+            subprocess.run(["cosmic-ray", "exec", str(cfg_file), str(session)], cwd=tree,
+                           check=True)  # fmt: skip
+    tree_desc = f"{meta['tree']}; its survivors run again with the tests of {desc}"
+    meta_file.write_text(
+        f'tree = "{tree_desc}"\nseed = {meta["seed"]}\n'
+        + "".join(f'counts."{k}" = [{a}, {b}]\n' for k, (a, b) in meta["counts"].items()),
+        encoding="utf-8",
+    )
+    return main(["--report-only", "--workdir", str(tree.parent), "--out", str(out)])
 
 
 def cap_sample(db: WorkDB, planned: int, sample: int) -> tuple[int, int]:
@@ -336,6 +376,13 @@ def main(argv: list[str] | None = None) -> int:
         "module's sample (cosmic-ray runs the pending mutants in random order, so the ones "
         "done are a random subset of the sample)",
     )
+    ap.add_argument(
+        "--retest-survivors",
+        action="store_true",
+        help="run the surviving mutants of the run in --workdir again with the tests of --ref "
+        "(default: the working tree); the sources must be unchanged. Killed mutants stay "
+        "killed: tests are only ever added",
+    )
     args = ap.parse_args(argv)
 
     cfg, modules = load_config(args.config)
@@ -355,6 +402,8 @@ def main(argv: list[str] | None = None) -> int:
     today = dt.date.today().isoformat()
     out = args.out or REPO / "docs" / "mutation" / f"{today}.md"
 
+    if args.retest_survivors:
+        return retest_survivors(args, modules, run, tree, base_cache, meta_file, out)
     if not args.report_only:
         if args.resume:
             meta = tomllib.loads(meta_file.read_text(encoding="utf-8"))
