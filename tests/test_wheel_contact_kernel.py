@@ -205,6 +205,19 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
     assert checked >= 3 * len(SUMS)  # treads of all four wheels and one flange compared
 
 
+#: the size of each output quantity at this state, for the round-off bound of components
+#: near zero: forces 1e5 N, moments 1e4 N m, creepages 1e-3, spin 1e-2 1/m, semi-axes
+#: 1e-2 m, slip velocities 1e-2 m/s, unit vectors 1, positions 1 m
+SCALE = {
+    W.K_N: 1e5, W.K_FX: 1e5, W.K_FY: 1e5, W.K_FCX: 1e5, W.K_FCY: 1e5, W.K_FCZ: 1e5,
+    W.K_MZ: 1e4, W.K_MCX: 1e4, W.K_MCY: 1e4, W.K_MCZ: 1e4, W.K_MAX: 1e4, W.K_POWER: 1e4,
+    W.K_XI: 1e-3, W.K_ETA: 1e-3, W.K_PHI: 1e-2, W.K_A: 1e-2, W.K_B: 1e-2,
+    W.K_VX: 1e-2, W.K_VY: 1e-2, W.K_VZ: 1e-2,
+    W.K_T1X: 1.0, W.K_T1Y: 1.0, W.K_T1Z: 1.0, W.K_T2X: 1.0, W.K_T2Y: 1.0, W.K_T2Z: 1.0,
+    W.K_RX: 1.0, W.K_RY: 1.0, W.K_RZ: 1.0,
+}  # fmt: skip
+
+
 def _point_physics_by_hand(model, sc, li, wr, spin, buf_row, out_row):
     """Expected outputs of one point from the documented per-point physics (a dict)."""
     V, kap = model.speed, li["kap"]
@@ -271,8 +284,10 @@ def test_point_forces_follow_the_documented_physics(rail_condition):
                     assert buf[k, F_PEN] <= 0.0 or out[k, W.K_N] == 0.0
                     continue
                 want = _point_physics_by_hand(model, sc, li, model.wr[side], spin, buf[k], out[k])
+                assert len(want) == 29  # every output column, each with its own slot
                 for col, value in want.items():
-                    assert out[k, col] == pytest.approx(value, rel=1e-9, abs=1e-6), (iw, side, col)
+                    tol = 1e-9 * max(abs(value), SCALE[col])  # round-off of that quantity
+                    assert abs(out[k, col] - value) <= tol, (iw, side, col, out[k, col], value)
                 regions.add(int(buf[k, F_REGION]))
     assert regions == {0, 1}
 
