@@ -147,8 +147,10 @@ MOST_LOADED_SEARCH = {
 
 def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
     """The right-hand side's per-region records are the sums of the points' forces (the
-    recorder's part; the points themselves are checked against the physics below) and each
-    wheel's spin body gets the points' axial moments."""
+    recorder's part; the points themselves are checked against the physics below), each
+    wheel's spin body gets the points' axial moments, and the wheelset and bogie totals are
+    the points' forces turned from the local track axes into the bogie frame (by the heading
+    difference x_i κ) with their yaw moment about the bogie centre."""
     model = curve_model()
     y = flanging_state(model)
     ev = model.evaluate(0.0, y)
@@ -159,6 +161,27 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
     out = np.zeros((MAXPTS, W.NK))
     checked = 0
     wheelset_fy = [0.0, 0.0]
+    totals = np.zeros(3)  # the bogie's contact force x, y and yaw moment, bogie-frame axes
+    for iw in range(2):
+        li = local_inputs(model, y, iw)
+        # local axes -> bogie frame: turned by the heading difference x_i κ (constant curve,
+        # no cant difference); the moment about the axle went to the spin bodies
+        x_i = model.vehicle.semi_wheelbase * (1.0 if iw == 0 else -1.0)
+        dth = x_i * li["kap"]
+        lf = np.zeros(2)
+        lmz = 0.0
+        for side in range(2):
+            n = call(W.wheel_contact, model, y, iw, side, buf, out)
+            act = [k for k in range(n) if out[k, W.K_ACTIVE]]
+            lf += [sum(out[k, W.K_FCX] for k in act), sum(out[k, W.K_FCY] for k in act)]
+            lmz += sum(out[k, W.K_MCZ] - out[k, W.K_MAX] * np.sin(li["rl"]) for k in act)
+        bfx, bfy = lf[0] - dth * lf[1], lf[1] + dth * lf[0]
+        mz = lmz + x_i * bfy - y[K.WS[iw] + 1] * bfx  # about the bogie centre
+        assert ev.wheelsets[iw, K.S_MZ] == pytest.approx(mz, rel=1e-9, abs=1e-6)
+        assert ev.wheelsets[iw, K.S_FX] == pytest.approx(lf[0], rel=1e-9, abs=1e-6)
+        totals += [bfx, bfy, mz]
+    for name, value in zip((K.G_FX, K.G_FY, K.G_MZ), totals, strict=True):
+        assert ev.totals[name] == pytest.approx(value, rel=1e-9, abs=1e-6)
     for iw in range(2):
         for side in range(2):
             n = call(W.wheel_contact, model, y, iw, side, buf, out)
