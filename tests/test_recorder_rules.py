@@ -5,7 +5,8 @@
   otherwise;
 - the friction power counts the spin: P = -V (Fx ξ + Fy η + Mz φ) >= 0 with Mz opposing φ;
 - a summary of a run without samples has no flange contact, not a negative share;
-- friction coefficients outside (0, 2) are refused when the model is assembled.
+- friction coefficients outside (0, 2) are refused when the model is assembled, and the
+  static equilibrium names the wheelset that cannot touch its rails.
 """
 
 from __future__ import annotations
@@ -95,3 +96,17 @@ def test_friction_outside_its_range_is_refused(mu):
     }
     with pytest.raises(ValueError, match="mu_"):
         assemble(**parts, mu=mu, creep_model="fastsim", nx=10, ny=10, design_settings=None)
+
+
+@pytest.mark.parametrize("ws", ["wheelset1", "wheelset2"])
+def test_static_state_names_the_wheelset_that_cannot_touch(ws):
+    """A wheelset 100 mm off centre has no pose touching both rails: the error names it and
+    its displacement."""
+    from bogiesim.simulation.model import static_state
+
+    model = model_on(STRAIGHT)
+    y = model.nominal_state()
+    y[model.layout.position(ws, "y")] = 0.1
+    with pytest.raises(RuntimeError, match=f"^{ws}: no rigid contact position at lateral "
+                       "displacement 100 mm"):  # fmt: skip
+        static_state(model, y)
