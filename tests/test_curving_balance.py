@@ -57,7 +57,13 @@ run: {{speed_kmh: 70, start_distance_m: 10}}
     )
     model = build_model(sc)
     samples = []
-    res = simulate(model, initial_state(model, sc.run.initial), 0.6, output_interval=0.05,
+    # held start: the car-body share's reference pose (where the secondary carries it
+    # exactly) is taken at the centred vertical equilibrium, so the secondary's roll moment
+    # is a term of its own (1074 N m). The settled start takes the reference at the curving
+    # pose and the secondary's moment shrinks to 149 N m, below the balance's resolution;
+    # the balance itself holds either way (measured 2026-12-15).
+    y0 = initial_state(model, sc.run.initial, start="held")
+    res = simulate(model, y0, 0.6, output_interval=0.05,
                    on_sample=samples.append, method="RK45", rtol=1e-4, atol=1e-6)  # fmt: skip
     assert res.status == "completed", res.message
     return model, samples[-1]

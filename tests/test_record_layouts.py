@@ -25,7 +25,13 @@ FAMILIES = [
     (K, "S_", "NS"),
     (K, "G_", "NG"),
     (RK, "R_", "NR"),
+    (fields, "CP_", "NCP"),
 ]
+
+#: parameter vectors that end in an embedded copy of the contact parameters ``cpar``
+#: (bogiesim.contact.fields.CP_*, checked as their own family): the constant naming the
+#: block's first slot, and the names that point inside it
+EMBEDDED_CPAR = {"P_": ("P_CONTACT", {"P_MU_FLANGE"}), "R_": ("R_CONTACT", set())}
 
 
 @pytest.mark.parametrize("module,prefix,size", FAMILIES, ids=lambda x: getattr(x, "__name__", x))
@@ -36,6 +42,13 @@ def test_constants_are_distinct_slots_of_their_array(module, prefix, size):
         if name.startswith(prefix) and name.isupper() and isinstance(value, int)
     }
     n = getattr(module, size)
+    if prefix in EMBEDDED_CPAR:
+        start, inside = EMBEDDED_CPAR[prefix]
+        for name in inside:
+            assert fields.NCP > values.pop(name) - values[start] >= 0, name
+        # the block takes the last NCP slots; its first slot carries the block's name
+        assert n == values[start] + fields.NCP
+        n = values[start] + 1
     assert len(values) >= 3
     assert sorted(values.values()) == sorted(set(values.values())), values
     assert all(0 <= v < n for v in values.values()), (values, n)

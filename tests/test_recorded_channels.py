@@ -46,6 +46,11 @@ DURATION, DT = 0.3, 0.01
 
 
 def scenario(direction: str):
+    """The curve of the module docstring to the right or left. The start is ``held`` (the
+    lateral pose of the track frame, only the vertical equilibrium solved): the settled start
+    solves the quasi-static curving pose to its solver's tolerance, not mirror-exactly, and
+    the flange contact's small oscillation (about 9 W in 6.3 kW of flange friction power)
+    then runs with a different phase in the two curves; the mirror is the rhs's property."""
     return scenario_from_text(
         f"""
 type: run
@@ -55,6 +60,7 @@ track:
 run:
   speed_kmh: 70
   start_distance_m: 10
+  initial: {{start: held}}
   duration_s: {DURATION}
   output_interval_s: {DT}
   solver: {{method: RK45, rtol: 1.0e-4, atol: 1.0e-6}}
@@ -72,8 +78,9 @@ def runs(tmp_path_factory):
         assert run_scenario(sc, path).status == "completed"
         model = build_model(sc)
         evs = []
-        simulate(model, initial_state(model, sc.run.initial), DURATION, output_interval=DT,
-                 on_sample=evs.append, method="RK45", rtol=1e-4, atol=1e-6)  # fmt: skip
+        y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
+        simulate(model, y0, DURATION, output_interval=DT, on_sample=evs.append, method="RK45",
+                 rtol=1e-4, atol=1e-6)  # fmt: skip
         out[direction] = (load_results(path), model, evs)
     return out
 
@@ -110,7 +117,7 @@ def expected_channels(model, evs) -> dict[str, np.ndarray]:
             out[f"bodies/{ws}/{dof}"] = values
         out[f"bodies/{ws}/pitch"] = 0.0 * pose["x"]  # the wheelset's pitch is its spin
         out[f"spin/{ws}/axle"] = col(lambda ev, iw=iw: ev.y[lay.spin(iw, "axle")])
-        for q in ("angle_of_attack", "guiding_force", "lateral_displacement"):
+        for q in ("angle_of_attack", "track_shift_force", "lateral_displacement"):
             out[f"criteria/{ws}/{q}"] = col(lambda ev, iw=iw, q=q: wheelset_value(ev, iw, q))
         for js, side in enumerate(SIDES):
             arm = -d if side == "left" else d  # 1, 2: the left, right boxes of wheelset 1
@@ -176,18 +183,18 @@ def test_outer_wheel_is_on_the_left_in_a_right_curve(runs):
         Q = res[f"criteria/{ws}/left/Q"][late], res[f"criteria/{ws}/right/Q"][late]
         assert np.all(Q[0] > Q[1] + 0.1 * res[f"criteria/{ws}/right/Q"][0])  # by > 7 kN
         H = res[f"criteria/{ws}/right/Y"] - res[f"criteria/{ws}/left/Y"]
-        np.testing.assert_allclose(res[f"criteria/{ws}/guiding_force"], H, rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(res[f"criteria/{ws}/track_shift_force"], H, rtol=1e-9, atol=1e-6)
     assert np.all(res["contacts/wheelset1/left/flange/normal_force"][late] > 5e3)
     assert np.all(res["contacts/wheelset1/right/flange/normal_force"] == 0.0)
     steady = res.time >= 0.15  # Y/Q of the outer wheel passes the inner's at ~0.11 s
     yq = res["criteria/wheelset1/left/Y_Q"][steady], res["criteria/wheelset1/right/Y_Q"][steady]
     assert np.all(yq[0] > yq[1])
-    assert np.all(res["criteria/wheelset1/guiding_force"][late] < 0.0)  # pushed outward
+    assert np.all(res["criteria/wheelset1/track_shift_force"][late] < 0.0)  # pushed outward
 
 
 #: contact and wheelset quantities that change sign in the mirror image
 FLIP = {"lat_force", "spin_moment", "creep_lat", "creep_spin", "track_y", "angle_of_attack",
-        "guiding_force", "lateral_displacement", "curvature", "cant"}  # fmt: skip
+        "track_shift_force", "lateral_displacement", "curvature", "cant"}  # fmt: skip
 SAME = {"normal_force", "long_force", "creep_long", "a", "b", "penetration", "wheel_y", "rail_y",
         "contact_angle", "friction_power", "lead", "rolling_radius", "tgamma", "Y", "Q", "Y_Q",
         "nadal_limit", "wheel_lift", "running_resistance"}  # fmt: skip
@@ -221,7 +228,11 @@ def test_left_curve_mirrors_every_channel(runs):
     right, left = runs["right"][0], runs["left"][0]
     assert sorted(right.channels) == sorted(left.channels)
     np.testing.assert_array_equal(right.time, left.time)
-    late = right.time >= 0.1  # after the flange's first impact (module docstring)
+    # after the flange's first impact (module docstring) has died out: the two curves start
+    # mirrored to 2e-9, the impact at 0.04 s (adaptive steps of a stiff contact) spreads
+    # that rounding to 8e-2 and it decays to < 4e-4 of each channel's scale from 0.11 s
+    # (measured 2026-12-15); a sign or side error is O(1) at every time
+    late = right.time >= 0.12
     for name in right.channels:
         other, sign = mirror_of(name)
         a, b = np.asarray(right[name])[late], sign * np.asarray(left[other])[late]
