@@ -3,20 +3,28 @@
     python tools/make_regression_references.py [--tree DIR] [--out DIR] [SCENARIO ...]
 
 For every shipped scenario of ``type: run`` (``scenarios/*.yaml``, or the ones named), the
-source tree ``--tree`` (default: this repository) runs it twice through its own command line,
+source tree ``--tree`` (default: this repository) runs it through its own command line,
 ``python -m bogiesim run`` with ``PYTHONPATH=<tree>/src``:
 
 - at the scenario's own solver settings (RK45, rtol 1e-4, atol 1e-6): the **reference**;
-- at ten times tighter tolerances (rtol 1e-5, atol 1e-7): the **check run**.
+- ten **check runs** (:data:`CHECKS`) that differ from it only below what the integrator
+  resolves: ten times tighter tolerances (rtol 1e-5, atol 1e-7), and nine perturbations
+  far below every physical scale (atol changed by -1e-6, 1e-6, 3e-6 of itself, the speed by
+  -1e-12, 1e-12, 3e-12 of itself, the start by 1, 2, 3 nm), which change only the
+  floating-point path of the run.
 
 From the result files it keeps a compact record (``tests/data/regression/<scenario>.npz``):
 the samples every :data:`STRIDE` output intervals of a few channels per wheel and wheelset
 (:data:`CHANNELS`) and the run's summary table (``bogiesim.simulation.criteria.summary``).
 For every quantity it also stores the **integrator tolerance**: the largest difference
-between the reference and the check run over the run. That is how much the reference itself
-is uncertain because of the integrator (its error at rtol 1e-4 is about its difference to a
-run ten times tighter); ``tests/test_regression.py`` holds a new model to the reference
-within it.
+between the reference and any check run over the run (``tol_<quantity>``, and per check
+``<check>_<quantity>``). The reference is uncertain by that much because of the integrator
+alone: its error at rtol 1e-4 is about its difference to a run ten times tighter, and the
+perturbed runs show how far that error moves when only round-off changes (the adaptive step
+control and the contact search, whose points are placed to 10 nm, pass a round-off change
+on: in flange-contact transients the perturbed runs differ from the reference by up to 20
+times what the tighter run does, and from one another by a factor of 6).
+``tests/test_regression.py`` holds a new model to the reference within twice it.
 
 Only the result file's channels are read (the stable names of docs/simulator_io.md), so the
 tool runs on any source tree, before or after a change of the model's internals. The
@@ -41,7 +49,22 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 #: keep every STRIDE-th output sample (25 ms at the default 5 ms interval)
 STRIDE = 5
-TIGHT = {"rtol": 1e-5, "atol": 1e-7}
+#: check runs: name -> changes to the scenario (``run`` keys; a callable gets the value)
+CHECKS = {
+    "tight": {"solver": {"rtol": 1e-5, "atol": 1e-7}},
+    **{
+        f"atol{i}": {"solver": {"atol": lambda v, f=f: v * (1 + f)}}
+        for i, f in enumerate((1e-6, -1e-6, 3e-6))
+    },
+    **{
+        f"speed{i}": {"speed_kmh": lambda v, f=f: v * (1 + f)}
+        for i, f in enumerate((1e-12, -1e-12, 3e-12))
+    },
+    **{
+        f"start{i}": {"start_distance_m": lambda v, d=d: v + d}
+        for i, d in enumerate((1e-9, 2e-9, 3e-9))
+    },
+}
 SIDES = ("left", "right")
 
 
@@ -114,13 +137,38 @@ def read_record(path: Path) -> dict[str, np.ndarray]:
     return rec
 
 
-def run(tree: Path, scenario: Path, output: Path, solver: dict | None) -> Path:
-    """Run ``scenario`` with the source tree ``tree``; ``solver`` overrides run.solver."""
-    if solver:
+def _resolved_run(tree: Path, scenario: Path) -> dict:
+    """The scenario's resolved ``run`` section (every default written out), from the tree."""
+    code = (
+        "import sys, yaml; from bogiesim.scenario import load_scenario; "
+        "print(yaml.safe_dump(yaml.safe_load(load_scenario(sys.argv[1]).to_yaml())['run']))"
+    )
+    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(scenario)], env=env, capture_output=True, text=True,
+        check=True,
+    )  # fmt: skip
+    return yaml.safe_load(out.stdout)
+
+
+def _changed(base: dict, changes: dict) -> dict:
+    """``changes`` applied to a copy of the mapping ``base`` (nested; callables get the
+    base value)."""
+    out = dict(base)
+    for k, v in changes.items():
+        if isinstance(v, dict):
+            out[k] = _changed(base.get(k) or {}, v)
+        else:
+            out[k] = v(base[k]) if callable(v) else v
+    return out
+
+
+def run(tree: Path, scenario: Path, output: Path, changes: dict | None = None) -> Path:
+    """Run ``scenario`` with the source tree ``tree``, ``changes`` to its ``run`` section."""
+    if changes:
         over = output.with_suffix(".yaml")
-        over.write_text(
-            yaml.safe_dump({"extends": str(scenario.resolve()), "run": {"solver": solver}})
-        )
+        section = _changed(_resolved_run(tree, scenario), changes)
+        over.write_text(yaml.safe_dump({"extends": str(scenario.resolve()), "run": section}))
         scenario = over
     env = {**os.environ, "PYTHONPATH": str(tree / "src")}
     cmd = [sys.executable, "-m", "bogiesim", "run", str(scenario), "-o", str(output), "--quiet"]
@@ -139,23 +187,37 @@ def git_commit(tree: Path) -> str:
 
 
 def make_reference(tree: Path, scenario: Path, out_dir: Path) -> Path:
-    """Reference, check run and tolerances of one scenario into ``out_dir/<stem>.npz``."""
+    """Reference, check runs and tolerances of one scenario into ``out_dir/<stem>.npz``."""
     with tempfile.TemporaryDirectory() as tmp:
-        ref = read_record(run(tree, scenario, Path(tmp) / "ref.h5", None))
-        tight = read_record(run(tree, scenario, Path(tmp) / "tight.h5", TIGHT))
-    if ref["time"].shape != tight["time"].shape:
-        raise RuntimeError(f"{scenario.name}: the two runs stopped at different times")
+        ref = read_record(run(tree, scenario, Path(tmp) / "ref.h5"))
+        checks = {
+            name: read_record(run(tree, scenario, Path(tmp) / f"{name}.h5", changes))
+            for name, changes in CHECKS.items()
+        }
     data = {}
     for q, a in ref.items():
         data[q] = a
-        if q not in ("time", "distance"):
-            data[f"tol_{q}"] = np.array(np.max(np.abs(a - tight[q])))
+        if q in ("time", "distance"):
+            continue
+        worst = 0.0
+        for name, rec in checks.items():
+            # a run whose end time moved by round-off (the speed check) may lack the last
+            # sample: compare where both have samples at the same times
+            n = min(len(ref["time"]), len(rec["time"]))
+            same = np.allclose(ref["time"][:n], rec["time"][:n], rtol=0, atol=1e-9)
+            if not same or n < len(ref["time"]) - 1:
+                raise RuntimeError(f"{scenario.name}: check run {name} sampled other times")
+            b = rec[q][:n] if np.ndim(rec[q]) else rec[q]
+            diff = float(np.max(np.abs((a[:n] if np.ndim(a) else a) - b), initial=0.0))
+            data[f"{name}_{q}"] = np.array(diff)
+            worst = max(worst, diff)
+        data[f"tol_{q}"] = np.array(worst)
     meta = {
         "scenario": scenario.name,
         "tree_commit": git_commit(tree),
         "command": "python tools/make_regression_references.py " + scenario.name,
         "stride": STRIDE,
-        "check_solver": TIGHT,
+        "checks": {k: str(v) for k, v in CHECKS.items()},
         "quantities": {q: kind for q, (_, kind) in CHANNELS.items()},
     }
     data["meta"] = np.array(json.dumps(meta))
@@ -176,8 +238,11 @@ def main(argv: list[str] | None = None) -> int:
         path = make_reference(args.tree.resolve(), sc.resolve(), args.out)
         with np.load(path) as d:
             tols = {k[4:]: float(d[k]) for k in d.files if k.startswith("tol_")}
+            tight = {k: float(d[f"tight_{k}"]) for k in tols}
         print(f"wrote {path}")
-        print("  integrator tolerance: " + ", ".join(f"{k} {v:.3g}" for k, v in tols.items()))
+        print("  integrator tolerance (tighter run): " + ", ".join(
+            f"{k} {v:.3g} ({tight[k]:.3g})" for k, v in tols.items()
+        ))  # fmt: skip
     return 0
 
 
