@@ -32,11 +32,20 @@ run: {{speed_kmh: {speed_kmh}}}
     return build_model(sc)
 
 
+def pos(model, body, dof):
+    """State index of a position (the public layout)."""
+    return model.layout.position(body, dof)
+
+
+def rate(model, body, dof):
+    return model.layout.velocity(body, dof)
+
+
 def displaced_state(model, y1=2e-3, yaw1=1e-3, y2=-1e-3, yaw2=0.5e-3):
     """The centred equilibrium (so the car body's reference stays symmetric), then shifted."""
     y = static_state(model, model.nominal_state())
-    y[K.WS[0] + 1], y[K.WS[0] + 4] = y1, yaw1
-    y[K.WS[1] + 1], y[K.WS[1] + 4] = y2, yaw2
+    y[pos(model, "wheelset1", "y")], y[pos(model, "wheelset1", "yaw")] = y1, yaw1
+    y[pos(model, "wheelset2", "y")], y[pos(model, "wheelset2", "yaw")] = y2, yaw2
     return y
 
 
@@ -67,16 +76,13 @@ def test_static_equilibrium_straight_track(wheelset, flange):
 def _mirror(model, y):
     """The mirror image about the track's x-z plane: y, roll, yaw change sign, left <-> right."""
     m = y.copy()
-    for off in (0, K.NQ):
-        m[off + 1] *= -1  # frame y
-        m[off + 3] *= -1  # frame roll
-        m[off + 5] *= -1  # frame yaw
-        for o in K.WS:
-            m[off + o + 1] *= -1
-            m[off + o + 3] *= -1
-            m[off + o + 4] *= -1
-    parts = model.layout.parts
-    for iw in range(2):
+    lay = model.layout
+    for body in lay.body_names:
+        for dof in ("y", "roll", "yaw"):
+            for i in (lay.position(body, dof), lay.velocity(body, dof)):
+                m[i] *= -1
+    parts = lay.parts
+    for iw in range(len(model.wheelsets)):
         for name in parts:
             if name.startswith("left_"):
                 other = "right_" + name[len("left_") :]
@@ -91,8 +97,9 @@ def test_left_right_symmetry(wheelset, flange):
     model = straight_model(wheelset, flange)
     y = displaced_state(model)
     rng = np.random.default_rng(1)
-    y[K.NQ : K.SPIN0] += 1e-3 * rng.standard_normal(K.NQ)  # arbitrary rates
-    y[K.SPIN0 :] += 0.05 * rng.standard_normal(y.size - K.SPIN0)
+    nq, spin0 = model.layout.nq, model.layout.spin0
+    y[nq:spin0] += 1e-3 * rng.standard_normal(nq)  # arbitrary rates
+    y[spin0:] += 0.05 * rng.standard_normal(y.size - spin0)
     d = model.rhs(0.0, y)
     dm = model.rhs(0.0, _mirror(model, y))
     # the search and FASTSIM treat both sides with mirrored formulas: equal to round-off
@@ -104,14 +111,10 @@ def test_kernel_compiled_matches_python():
     """The jitted right-hand side equals its plain-Python version (kernel.py_func)."""
     model = straight_model("solid", "free")
     y = displaced_state(model, y1=-7e-3, yaw1=-10e-3)  # with a flange contact
-    y[K.NQ : K.SPIN0] += 1e-3
-    recs = [tuple(np.zeros_like(r) for r in model._rec) for _ in range(2)]
+    y[model.layout.nq : model.layout.spin0] += 1e-3
+    recs = [model.new_records() for _ in range(2)]
     out = [np.empty_like(y), np.empty_like(y)]
-    args = (
-        model.par, model.spin_inertia, model.spin_of, model.rings, model.track_table,
-        model.wheel, model.rail, model.wr, model.htable, model.ktable, model.creep_p,
-        model.bs_d, model.bs_f, np.zeros_like(model._buf),
-    )  # fmt: skip
+    args = model.kernel_args()
     K.rhs_kernel(0.0, y, out[0], *recs[0], *args)
     K.rhs_kernel.py_func(0.0, y, out[1], *recs[1], *args)
     assert recs[0][0][0, 0, 1, K.C_N] > 0.0  # the flange is in contact
@@ -128,27 +131,34 @@ def test_gyroscopic_coupling():
     gives no roll moment from a yaw rate and no yaw moment from a roll rate."""
     model = straight_model("solid", "fixed")
     y = model.nominal_state()
-    o = K.WS[0]
-    y[o + 2] = -0.02  # 20 mm up: no contact
-    omega = y[K.SPIN0]
+    y[pos(model, "wheelset1", "z")] = -0.02  # 20 mm up: no contact
+    omega = y[model.layout.spin(0, "axle")]
     Is = model.spin_inertia[0]
-    rate = 0.1
+    # roll and yaw inertia of the wheelset with its axleboxes (parallel-axis terms at the
+    # primary semi-spacing d): I + 2 (I_box + m_box d^2), from the vehicle file
+    v = model.vehicle
+    box, d = v.axlebox, v.primary.semi_spacing
+    i_roll = v.wheelset.Ixx + 2 * (box.Ixx + box.mass * d**2)
+    i_yaw = v.wheelset.Izz + 2 * (box.Izz + box.mass * d**2)
+    w = 0.1
     base = model.rhs(0.0, y)
     yy = y.copy()
-    yy[K.NQ + o + 4] = rate  # yaw rate
-    d_roll = model.rhs(0.0, yy)[K.NQ + o + 3] - base[K.NQ + o + 3]
-    assert d_roll == pytest.approx(-Is * omega * rate / model.par[K.P_IWX], rel=1e-9)
+    yy[rate(model, "wheelset1", "yaw")] = w  # yaw rate
+    i = rate(model, "wheelset1", "roll")
+    d_roll = model.rhs(0.0, yy)[i] - base[i]
+    assert d_roll == pytest.approx(-Is * omega * w / i_roll, rel=1e-9)
     yy = y.copy()
-    yy[K.NQ + o + 3] = rate  # roll rate
-    d_yaw = model.rhs(0.0, yy)[K.NQ + o + 4] - base[K.NQ + o + 4]
-    assert d_yaw == pytest.approx(Is * omega * rate / model.par[K.P_IWZ], rel=1e-9)
+    yy[rate(model, "wheelset1", "roll")] = w  # roll rate
+    i = rate(model, "wheelset1", "yaw")
+    d_yaw = model.rhs(0.0, yy)[i] - base[i]
+    assert d_yaw == pytest.approx(Is * omega * w / i_yaw, rel=1e-9)
 
 
 def _flange_state(model, psi, lateral=-7e-3):
     """Leading wheelset against the left rail at angle of attack psi (nose to the left)."""
     y = model.nominal_state()
-    y[K.WS[0] + 1] = lateral
-    y[K.WS[0] + 4] = -psi
+    y[pos(model, "wheelset1", "y")] = lateral
+    y[pos(model, "wheelset1", "yaw")] = -psi
     return static_state(model, y)
 
 
@@ -171,7 +181,7 @@ def test_flange_slip_direction_tks(psi):
     """
     model = straight_model("solid", "fixed")
     y = _flange_state(model, psi)
-    y[K.SPIN0 :] = model.speed / model.r0  # defines r_W = r0
+    y[model.layout.spin0 :] = model.speed / model.r0  # defines r_W = r0
     ev = model.evaluate(0.0, y)
     delta, chi, c = _slip_angles(ev)
     assert c[K.C_N] > 0.0 and c[K.C_GAMMA] > 0.9  # on the flange flank
@@ -210,10 +220,11 @@ def test_friction_power_is_creep_force_times_slip():
     component of the slip vanishes: wheel and rail surfaces slide on each other)."""
     model = straight_model("independent", "free")
     y = model.nominal_state()
-    y[K.WS[0] + 1], y[K.WS[0] + 4] = -7e-3, -0.01  # left flange and right tread
-    y[K.WS[1] + 1] = 3e-3  # one tread point per wheel (centred, S1002 touches in two)
+    y[pos(model, "wheelset1", "y")], y[pos(model, "wheelset1", "yaw")] = -7e-3, -0.01
+    y[pos(model, "wheelset2", "y")] = 3e-3  # one tread point per wheel (S1002 centred: two)
     y = static_state(model, y)
-    y[K.SPIN0 :] *= 1.0 + 0.003 * np.arange(1, y.size - K.SPIN0 + 1)  # some creep everywhere
+    spin0 = model.layout.spin0
+    y[spin0:] *= 1.0 + 0.003 * np.arange(1, y.size - spin0 + 1)  # some creep everywhere
     ev = model.evaluate(0.0, y)
     c = ev.contacts.reshape(-1, K.NC)
     active = c[:, K.C_N] > 0.0
@@ -272,16 +283,16 @@ def test_static_state_in_a_curve_with_free_flange_rings():
         model = build_model(s)
         y = initial_state(model, s.run.initial, start="held")
         for ring, tread, *_ in model.rings:
-            assert y[K.SPIN0 + ring] == y[K.SPIN0 + tread]
+            assert y[model.layout.spin0 + ring] == y[model.layout.spin0 + tread]
         assert equilibrium_residual(model, y, lateral=False, free_rings=False)[0] < 1.0
         y = initial_state(model, s.run.initial)
         ev = model.evaluate(0.0, y)
         touching = [r for r in model.rings if ev.contacts[r[2], r[3], 1, K.C_N] > 0.0]
         for ring, tread, *_ in model.rings:
             if not any(ring == r[0] for r in touching):
-                assert y[K.SPIN0 + ring] == y[K.SPIN0 + tread]
+                assert y[model.layout.spin0 + ring] == y[model.layout.spin0 + tread]
         assert equilibrium_residual(model, y)[0] < 1.0
     # at 45 m the leading outer flange touches (13 kN) and its ring turns slower than its
     # tread: it rolls on the larger flange radius (the paper's K_W = Omega_W / Omega_F > 1)
     ring, tread = touching[0][:2]
-    assert y[K.SPIN0 + ring] < y[K.SPIN0 + tread]
+    assert y[model.layout.spin0 + ring] < y[model.layout.spin0 + tread]

@@ -29,7 +29,7 @@ from bogiesim.simulation.model import (
     quasi_static_state,
 )
 from bogiesim.track import Track
-from bogiesim.vehicle.parameters import load_vehicle
+from bogiesim.vehicle.parameters import G_STANDARD, load_vehicle
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 STEP = 5.0  # [m] between start positions
@@ -63,15 +63,16 @@ def check_start(scenario, start: float) -> None:
     lateral = not disturbed(sc)  # a disturbance holds the lateral pose
     ratio, dof = equilibrium_residual(model, y, lateral=lateral)
     assert ratio < 1.0, f"start {start:g} m: {dof} residual {ratio:.3g} of the accepted one"
+    nq, spin0 = model.layout.nq, model.layout.spin0
     if lateral:
-        assert np.all(y[K.NQ : K.SPIN0] == 0.0)  # at rest in the track-following frame
+        assert np.all(y[nq:spin0] == 0.0)  # at rest in the track-following frame
     ev = model.evaluate(0.0, y)
-    g, V = model.par[K.P_G], model.speed
+    g, V = G_STANDARD, model.speed
     kappa, phi = ev.totals[K.G_KAPPA], ev.totals[K.G_PHI]
     mass = 2 * model.vehicle.axle_load  # frame, wheelsets, axleboxes and car-body share
     q0 = model.vehicle.axle_load * g / 2
     # rolling wheels: every spin within the plausible band around V / r0
-    assert np.all(np.abs(y[K.SPIN0 :] * model.r0 / V - 1.0) < SPIN_PLAUSIBLE)
+    assert np.all(np.abs(y[spin0:] * model.r0 / V - 1.0) < SPIN_PLAUSIBLE)
     # no wheel unloaded: the largest load transfer of these runs (cant deficiency 121 mm,
     # flange contact of the leading outer wheel) is 28 % of Q0
     Q = ev.wheels[:, :, K.W_Q]
@@ -88,10 +89,12 @@ def check_start(scenario, start: float) -> None:
     # centrifugal load m (V^2 kappa cos phi - g sin phi), less what the secondary lateral
     # springs pass to the track-following car body (2 k_y u_y, a model artefact); each of
     # the three lateral translations leaves at most EQUILIBRIUM_TOLERANCE Q0
-    roll = y[3] - model.par[K.P_RREF]
-    u_y = y[1] - roll * (model.par[K.P_ZS] - model.par[K.P_ZF])
+    lay, v = model.layout, model.vehicle
+    reference_roll = model.arrays.bodies["pose"][model.arrays.body_rows["carbody"], 3]
+    roll = y[lay.position("frame", "roll")] - reference_roll
+    u_y = y[lay.position("frame", "y")] - roll * (v.frame.cg_height - v.secondary.height)
     expected_fy = mass * (V * V * kappa * math.cos(phi) - g * math.sin(phi))
-    expected_fy += 2 * model.par[K.P_KSY] * u_y
+    expected_fy += 2 * v.secondary.ky * u_y
     assert abs(ev.totals[K.G_FY] - expected_fy) < 3 * EQUILIBRIUM_TOLERANCE * q0
 
 
@@ -113,7 +116,9 @@ def test_start_sweep_straight_disturbance():
         check_start(sc, start)
         y = initial_state(build_model(at_start(sc, start)), sc.run.initial)
         # settled on straight track is centred, so the disturbance is the pose itself
-        np.testing.assert_allclose(y[[K.WS[0] + 1, K.WS[1] + 1]], 3e-3, atol=1e-9)
+        model = build_model(at_start(sc, start))
+        lateral = [model.layout.position(w, "y") for w in model.wheelsets]
+        np.testing.assert_allclose(y[lateral], 3e-3, atol=1e-9)
 
 
 @pytest.mark.slow
@@ -193,7 +198,8 @@ def test_start_modes_agree_on_straight_track():
     model = build_model(sc)
     settled = initial_state(model, sc.run.initial)
     held = initial_state(model, sc.run.initial, start="held")
-    np.testing.assert_allclose(settled[: K.NQ], held[: K.NQ], atol=1e-9)
+    nq = model.layout.nq
+    np.testing.assert_allclose(settled[:nq], held[:nq], atol=1e-9)
     q = [model.evaluate(0.0, y).wheels[:, :, K.W_Q] for y in (settled, held)]
     np.testing.assert_allclose(q[0], q[1], rtol=1e-6)
     with pytest.raises(ValueError, match="start 'free' unknown"):
@@ -208,7 +214,9 @@ def test_held_start_in_the_curve_keeps_the_lateral_pose():
     for start in (35.0, 50.0, 60.0):
         model = build_model(at_start(sc, start))
         y = initial_state(model, sc.run.initial, start="held")
-        assert np.all(y[[1, 5, K.WS[0] + 1, K.WS[0] + 4, K.WS[1] + 1, K.WS[1] + 4]] == 0.0)
+        lay = model.layout
+        held = [lay.position(b, d) for b in lay.body_names for d in ("y", "yaw")]
+        assert np.all(y[held] == 0.0)
         assert equilibrium_residual(model, y, lateral=False, free_rings=False)[0] < 1.0
 
 
@@ -230,7 +238,8 @@ def test_settling_run_when_newton_fails(monkeypatch):
     y = quasi_static_state(settled)
     assert calls["n"] >= 2  # the settling run's polish ran
     assert equilibrium_residual(settled, y)[0] < 1.0
-    np.testing.assert_allclose(y[: K.NQ], y_direct[: K.NQ], atol=1e-6)
+    nq = direct.layout.nq
+    np.testing.assert_allclose(y[:nq], y_direct[:nq], atol=1e-6)
 
 
 def test_no_equilibrium_says_where_why_and_what_to_change(tmp_path, capsys):

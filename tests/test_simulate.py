@@ -20,7 +20,7 @@ from bogiesim.simulation.model import build_model, initial_state, static_state
 from bogiesim.simulation.results import load_results
 from bogiesim.simulation.simulate import run_scenario, simulate
 from bogiesim.vehicle.bogie import SIDES
-from bogiesim.vehicle.parameters import load_vehicle
+from bogiesim.vehicle.parameters import G_STANDARD, load_vehicle
 
 SOLVER = {"method": "RK45", "rtol": 1e-4, "atol": 1e-6}
 CONICITY = 0.05  # [-] cone of the analytic wheel
@@ -141,6 +141,17 @@ def steady_curve():
     return model, samples
 
 
+def secondary_lateral_deflection(model, y):
+    """The single bogie's secondary springs' lateral deflection [m]: the frame's lateral
+    displacement at the spring height, its roll taken relative to the car body's reference
+    (the frame roll at the static equilibrium, which the track-following car body keeps)."""
+    lay, v = model.layout, model.vehicle
+    reference_roll = model.arrays.bodies["pose"][model.arrays.body_rows["carbody"], 3]
+    roll = y[lay.position("frame", "roll")] - reference_roll
+    arm = v.frame.cg_height - v.secondary.height  # spring height over the frame's centre
+    return y[lay.position("frame", "y")] - roll * arm
+
+
 def test_curve_lateral_forces_balance_centrifugal_load(steady_curve):
     """Steady curving: the lateral contact forces carry the uncompensated centrifugal load
     of the bogie and its car-body share, m (V² κ cos φ - g sin φ), less what the secondary
@@ -149,13 +160,10 @@ def test_curve_lateral_forces_balance_centrifugal_load(steady_curve):
     model, samples = steady_curve
     ev = samples[-1]
     kappa, phi = ev.totals[K.G_KAPPA], ev.totals[K.G_PHI]
-    g = model.par[K.P_G]
+    g = G_STANDARD
     mass = 2 * model.vehicle.axle_load  # frame, wheelsets, axleboxes and car-body share
     load = mass * (model.speed**2 * kappa * math.cos(phi) - g * math.sin(phi))  # 21.8 kN
-    # the spring's deflection: frame y and roll relative to the car body's reference
-    roll = ev.y[3] - model.par[K.P_RREF]
-    u_y = ev.y[1] - roll * (model.par[K.P_ZS] - model.par[K.P_ZF])
-    expected = load + 2 * model.par[K.P_KSY] * u_y
+    expected = load + 2 * model.vehicle.secondary.ky * secondary_lateral_deflection(model, ev.y)
     assert abs(expected - load) < 0.02 * load
     fy = np.array([s.totals[K.G_FY] for s in samples[-10:]])
     assert np.ptp(fy) < 0.01 * load  # steady: the sum moves by < 1 % over the last 0.1 s
@@ -229,7 +237,7 @@ def test_lateral_force_signs_in_a_right_curve(tmp_path):
     shift = np.array([res[f"criteria/wheelset{i}/track_shift_force"] for i in (1, 2)])
     assert np.all(shift[0] < 0.0)
     model = build_model(sc)
-    g, V, kappa = model.par[K.P_G], model.speed, 1 / 250.0
+    g, V, kappa = G_STANDARD, model.speed, 1 / 250.0
     phi = math.asin(0.110 / 1.5)  # cant angle: 110 mm over the 1.5 m rail-centre distance
     load = 2 * model.vehicle.axle_load * (V * V * kappa * math.cos(phi) - g * math.sin(phi))
     # the sum is -load less the secondary springs' share to the track-following car body
@@ -277,7 +285,8 @@ def _flanging_model():
     sc = straight_scenario("solid", 60.0, 0.0)
     model = build_model(sc)
     y = model.nominal_state()
-    y[K.WS[0] + 1], y[K.WS[0] + 4] = -7e-3, -0.015
+    lay = model.layout
+    y[lay.position("wheelset1", "y")], y[lay.position("wheelset1", "yaw")] = -7e-3, -0.015
     return model, static_state(model, y)
 
 
@@ -342,7 +351,7 @@ def test_wheel_lift_from_the_last_call_or_a_new_evaluation():
     fresh = model.evaluate(0.0, y).wheels[:, :, K.W_LIFT]
     np.testing.assert_array_equal(model.wheel_lift(0.0, y), fresh)
     other = y.copy()
-    other[K.WS[0] + 2] += 1e-3  # the climbing wheelset 1 mm lower: other lifts
+    other[model.layout.position("wheelset1", "z")] += 1e-3  # 1 mm lower: the other lifts
     model.rhs(0.0, other)
     np.testing.assert_array_equal(model.wheel_lift(0.0, y), fresh)
     lift = model.wheel_lift(0.0, other)

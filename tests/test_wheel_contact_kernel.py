@@ -33,11 +33,22 @@ def curve_model():
     return build_model(sc)
 
 
+def semi_wheelbase(model, iw):
+    """Position of wheelset iw ahead of the bogie centre [m] (+a leading, -a trailing)."""
+    return model.topology.body(model.wheelsets[iw]).cg[0]
+
+
+def offset(model, iw):
+    """State index of wheelset iw's first position (x; then y, z, roll, yaw)."""
+    return model.layout.position(model.wheelsets[iw], "x")
+
+
 def flanging_state(model):
     """Leading wheelset against the outer (left) rail, yawed; every rate nonzero."""
     y = model.nominal_state()
+    nq, spin0 = model.layout.nq, model.layout.spin0
     for iw, (lat, yaw) in enumerate(((-6.6e-3, -6e-3), (-1.5e-3, 2e-3))):
-        o = K.WS[iw]
+        o = offset(model, iw)
         # local-track lateral position and yaw (the frame offsets are added back below)
         z, roll, ok = rigid_pose(
             model.wheel, model.rail, model.wr[0], model.wheel, model.rail, model.wr[1],
@@ -45,7 +56,7 @@ def flanging_state(model):
         )  # fmt: skip
         assert ok
         # bogie-frame values whose local-track values are (lat, yaw) (see local_inputs)
-        a = model.par[K.P_XW] if iw == 0 else -model.par[K.P_XW]
+        a = semi_wheelbase(model, iw)
         kap = 1.0 / 250.0
         y[o + 1], y[o + 2], y[o + 3], y[o + 4] = (
             lat + a * a * kap / 2,
@@ -53,8 +64,8 @@ def flanging_state(model):
             roll,
             yaw + a * kap,
         )
-        y[K.NQ + o : K.NQ + o + 5] = (0.01, 0.02, -0.003, 0.004, -0.002)
-    y[K.SPIN0 :] *= 1.0 + np.array([0.003, -0.002, 0.001, 0.004])
+        y[nq + o : nq + o + 5] = (0.01, 0.02, -0.003, 0.004, -0.002)
+    y[spin0:] *= 1.0 + np.array([0.003, -0.002, 0.001, 0.004])
     return y
 
 
@@ -62,20 +73,20 @@ def local_inputs(model, y, iw):
     """The local-track-frame pose and rates rhs_kernel builds in a constant-curvature curve
     (κ0 = κ1, no cant change, no irregularity): yc = a² κ / 2, heading difference a κ."""
     kap = 1.0 / 250.0
-    a = model.par[K.P_XW] if iw == 0 else -model.par[K.P_XW]
-    o = K.WS[iw]
+    a = semi_wheelbase(model, iw)
+    o = offset(model, iw)
+    v = o + model.layout.nq
     yc = a * a * kap / 2.0
     return dict(
         xw=y[o], yl=y[o + 1] - yc, zl=y[o + 2], rl=y[o + 3], wl=y[o + 4] - a * kap,
-        vxw=y[K.NQ + o], vyl=y[K.NQ + o + 1], vzl=y[K.NQ + o + 2], vrl=y[K.NQ + o + 3],
-        vwl=y[K.NQ + o + 4], kap=kap,
+        vxw=y[v], vyl=y[v + 1], vzl=y[v + 2], vrl=y[v + 3], vwl=y[v + 4], kap=kap,
     )  # fmt: skip
 
 
 def call(kernel, model, y, iw, side, buf, out):
     li = local_inputs(model, y, iw)
     p = model.par
-    spin = y[K.SPIN0 + model.spin_of[iw, side]]
+    spin = y[model.layout.spin0 + model.arrays.contacts["spin"][iw, side]]
     return kernel(
         model.wheel, model.rail, model.wr[side], li["xw"], li["yl"], li["zl"], li["rl"],
         li["wl"], li["vxw"], li["vyl"], li["vzl"], li["vrl"], li["vwl"], spin[0], spin[1],
@@ -123,8 +134,8 @@ def test_reproduces_rhs_kernel_contact_forces(jitted):
                     checked += bool(rows)
                 axial += sum(out[k, W.K_MAX] for k in rows)
             # the spin body of this wheel (independent wheels, fixed flanges: one per wheel)
-            k_spin = model.spin_of[iw, side, 0]
-            torque = ev.dydt[K.SPIN0 + k_spin] * model.spin_inertia[k_spin]
+            k_spin = model.arrays.contacts["spin"][iw, side, 0]
+            torque = ev.dydt[model.layout.spin0 + k_spin] * model.spin_inertia[k_spin]
             assert torque == pytest.approx(-axial, rel=1e-9, abs=1e-6)
     assert checked >= 3 * len(SUMS)  # treads of all four wheels and one flange compared
 

@@ -580,12 +580,14 @@ class RunScenario(Scenario):
         standard layout for its wheel design (``standard_channels``; the run adds a few
         more, about 12 %, so the estimate is a little low)."""
         from bogiesim.simulation.results import standard_channels
-        from bogiesim.vehicle.bogie import N_WHEELSETS, WheelDesign, spin_parts
+        from bogiesim.vehicle.bogie import WheelDesign, spin_parts
+        from bogiesim.vehicle.parameters import topology_wheelsets
 
         length = sum(s.length for s in self.track)
         samples = math.floor(self.run.end_time(length) / self.run.output_interval) + 1.0
         design = WheelDesign(self.vehicle.wheelset, self.vehicle.flange)
-        return samples, len(standard_channels(N_WHEELSETS, spin_parts(design)))
+        n = len(topology_wheelsets(self.vehicle.parameters))
+        return samples, len(standard_channels(n, spin_parts(design)))
 
 
 def _bytes_text(n: float) -> str:

@@ -89,7 +89,7 @@ def test_every_value_has_unit_source_and_confidence(vehicle):
     unit_suffix = re.compile(r"_(kg|kgm2|m|mm|t|kN_per_m|kNs_per_m|kNm_per_rad|kN|N)$")
     n = 0
     for line, key, value, comment in _leaf_lines(text):
-        if key in ("name", "description"):
+        if key in ("name", "description", "topology"):
             continue
         n += 1
         assert unit_suffix.search(key), f"line {line}: key {key!r} does not name its unit"

@@ -1,25 +1,32 @@
-"""numba kernel: the right-hand side of the bogie model (docs/dynamics.md).
+"""numba kernel: the right-hand side of a vehicle given as bodies and elements (docs/dynamics.md).
 
-One function, :func:`rhs_kernel`, computes the state derivative of a bogie (frame and two
-wheelsets with their spin bodies) in a track-following reference frame, and fills the
-recording arrays with the contact quantities and criteria of the same evaluation, so that
-what is recorded is what was integrated.
+One function, :func:`rhs_kernel`, computes the state derivative of any vehicle described by
+the tables of :mod:`bogiesim.vehicle.fields` (bodies, spring-damper elements, wheelset
+contacts, spin bodies, force tables) and fills the recording arrays with the contact
+quantities and criteria of the same evaluation, so that what is recorded is what was
+integrated. The paper's single bogie and the full vehicle (car body on two bogies) are two
+sets of tables for this one function.
 
 Frames and signs are those of ``docs/architecture.md``: x forward, y right, z down; roll,
-pitch, yaw about x, y, z. The **bogie frame** moves along the track centreline at the
-distance ``s = s_start + V t``, turns with the track heading (yaw rate V κ) and is rolled by
-the cant angle φ_c. Each wheelset has its own **local track frame** at ``s_i = s + x_i``
-(x_i = ±a, semi-wheelbase), which follows the rails under that wheelset; the contact is
-solved there and its forces are rotated back into the bogie frame (small angles).
+pitch, yaw about x, y, z. Every body has a **trajectory frame** at ``s_b = s + frame_x``
+(s = ``s_start + V t``, the vehicle reference's distance) that follows the track centreline,
+turns with its heading (yaw rate V κ(s_b)) and is rolled by its cant φ(s_b); the body's
+degrees of freedom are small displacements and rotations relative to it. A spring-damper
+between bodies in different frames transforms one frame into the other
+(:func:`frame_offset`). A wheelset's contact is solved in the **local track frame** under
+the wheelset (at ``s_b + cg_x``); for a wheelset at its own frame's origin that frame is the
+wheelset's own (the full vehicle), for one off it (the single bogie's wheelsets at ±a in the
+bogie's frame) the centreline offset, heading and cant differences are applied as before the
+data-driven model (:func:`local_track`).
 
-State layout (``NQ`` = 16 positions, then their 16 rates, then the spin rates):
-``frame: x y z roll pitch yaw`` (0-5), ``wheelset i: x y z roll yaw`` (6 + 5 i ...).
-Spin rates Ω [rad/s] are positive for forward rolling: the angular velocity of a spin body
-about the wheelset axle (+y) is -Ω (a wheel rolling toward +x on a rail below it turns
+State layout (built by ``bogiesim.vehicle.assembly``): the free positions of every body in
+body order (``bodies["dof"]`` holds their indices), then their rates (+nq), then the spin
+rates. Spin rates Ω [rad/s] are positive for forward rolling: the angular velocity of a spin
+body about the wheelset axle (+y) is -Ω (a wheel rolling toward +x on a rail below it turns
 about -y).
 
 Everything here is plain floats and arrays; the Python layer (``bogiesim.simulation.model``)
-assembles them. Imports: numpy/numba/math and the other kernels only.
+assembles them. Imports: numpy/numba/math, the table constants and the other kernels only.
 """
 
 from __future__ import annotations
@@ -76,60 +83,14 @@ from bogiesim.contact.fields import (
     WR_ZRAIL,
 )
 from bogiesim.profiles._profile_kernel import profile_eval
-from bogiesim.track._track_kernel import track_at
-
-# --- state layout --------------------------------------------------------------------------
-NQ = 16  # positions: frame 6 + 2 wheelsets x 5
-FRAME = 0  # offset of the frame block: x, y, z, roll, pitch, yaw
-WS = (6, 11)  # offsets of the wheelset blocks: x, y, z, roll, yaw
-SPIN0 = 2 * NQ  # first spin rate
+from bogiesim.track._track_kernel import heading_at, track_at
+from bogiesim.vehicle.fields import KIND_TRACK, LAW_BLOW_OFF, LAW_TABLE
 
 # --- entries of the parameter vector ``par`` ---------------------------------------------
 P_V = 0  # speed [m/s]
 P_G = 1  # gravity [m/s^2]
-P_S0 = 2  # distance of the bogie centre at t = 0 [m]
-P_MF = 3  # frame mass [kg] and inertias [kg m^2]
-P_IFX = 4
-P_IFY = 5
-P_IFZ = 6
-P_ZF = 7  # frame centre of mass z in the track frame (negative: above the rail top) [m]
-P_MW = 8  # wheelset mass including its two axleboxes [kg]
-P_IWX = 9  # wheelset roll and yaw inertia including the axleboxes [kg m^2]
-P_IWZ = 10
-P_ZW = 11  # wheelset centre z = -r0 [m]
-P_XW = 12  # semi-wheelbase a [m]: wheelset 1 at x = +a (leading), wheelset 2 at -a
-P_KPX = 13  # primary suspension per axlebox [N/m], [N s/m]
-P_KPY = 14
-P_KPZ = 15
-P_CPX = 16
-P_CPY = 17
-P_CPZ = 18
-P_DP = 19  # primary lateral semi-spacing [m]
-P_ZP = 20  # primary z [m]
-P_PPRE = 21  # primary vertical preload per axlebox [N]
-P_KSX = 22  # secondary suspension per side [N/m], [N s/m]
-P_KSY = 23
-P_KSZ = 24
-P_CSY = 25
-P_CSZ = 26
-P_DS = 27  # secondary lateral semi-spacing [m]
-P_ZS = 28  # secondary z [m]
-P_KROLL = 29  # anti-roll bar [N m/rad]
-P_CYD = 30  # yaw damper per side [N s/m]
-P_DYD = 31  # yaw damper lateral semi-spacing [m]
-P_ZYD = 32  # yaw damper z [m]
-P_MC = 33  # car-body share carried by this bogie [kg]
-P_ZC = 34  # car-body centre of mass z [m]
-P_BMU = 35  # free-flange ring bearing: friction coefficient [-]
-P_BD = 36  # mean bearing diameter [m]
-P_BDRAG = 37  # seal drag torque [N m]
-P_BSLIP = 38  # regularisation speed of the Coulomb torque [rad/s]
-P_ZBS = 39  # lateral bump-stop z [m]
-P_FBO = 40  # yaw damper blow-off force [N]
-P_ZREF = 41  # frame z, roll, pitch at which the secondary springs carry exactly the car body
-P_RREF = 42
-P_PREF = 43
-P_CONTACT = 44  # first entry of the contact parameters cpar (bogiesim.contact.fields.CP_*)
+P_S0 = 2  # distance of the vehicle reference at t = 0 [m]
+P_CONTACT = 3  # first entry of the contact parameters cpar (bogiesim.contact.fields.CP_*)
 NPAR = P_CONTACT + NCP
 P_MU_FLANGE = P_CONTACT + CP_MU_FLANGE  # flange friction coefficient (read by the recorder)
 
@@ -170,36 +131,173 @@ S_AOA = 0  # yaw relative to the local track tangent [rad] (+ nose toward +y)
 S_YREL = 1  # lateral displacement relative to the local track centreline [m]
 S_H = 2  # lateral force of the wheelset on the track (track-shifting force), +y [N]
 S_FX = 3  # sum of longitudinal contact forces on the wheelset, track axes [N]
-S_MZ = 4  # yaw moment of the contact forces about the bogie centre [N m]
+S_MZ = 4  # yaw moment of the contact forces about the origin of the wheelset's frame [N m]
 NS = 5
 # rec_g[G_*]
-G_S = 0  # distance of the bogie centre [m]
-G_KAPPA = 1  # curvature at the bogie centre [1/m]
-G_PHI = 2  # cant angle at the bogie centre [rad]
+G_S = 0  # distance of the vehicle reference [m]
+G_KAPPA = 1  # curvature there [1/m]
+G_PHI = 2  # cant angle there [rad]
 G_POWER = 3  # total friction power [W]
 G_RESIST = 4  # running resistance = friction power / V [N]
-G_FX = 5  # sum of the contact forces on the bogie, bogie-frame axes [N]
+G_FX = 5  # sum of the contact forces on the vehicle, each in its wheelset's frame axes [N]
 G_FY = 6
-G_MZ = 7  # their yaw moment about the bogie centre [N m]
-NG = 8
+G_MZ = 7  # sum of their yaw moments about the origins of the wheelsets' frames [N m]
+G_TRACTION = 8  # power the trajectory frames put in: -V Σ (F_x + κ M_z) over wheelsets [W]
+NG = 9
+# rec_b[body, B_*]
+B_S = 0  # distance of the body's trajectory frame [m]
+B_KAPPA = 1  # curvature there [1/m]
+B_PHI = 2  # cant angle there [rad]
+B_FX = 3  # specific force on the body: the element and contact forces over the mass,
+B_FY = 4  # in its frame axes [m/s^2] (what an accelerometer at its centre of mass reads,
+B_FZ = 5  # gravity excluded)
+NB = 6
+
+# --- per-body trajectory-frame quantities (work array fr[body, T_*]) ----------------------
+T_S = 0  # distance [m]
+T_KAPPA = 1  # curvature [1/m] and its derivative [1/m^2]
+T_DKAPPA = 2
+T_PHI = 3  # cant angle [rad] and its derivative [rad/m]
+T_DPHI = 4
+T_LAT = 5  # lateral and vertical irregularity [m] and their derivatives [-]
+T_DLAT = 6
+T_VERT = 7
+T_DVERT = 8
+T_HEADING = 9  # heading [rad] and lateral offset [m] of the centreline (heading_at)
+T_OFFSET = 10
+T_GY = 11  # gravity minus the centripetal acceleration of the frame origin, frame axes
+T_GZ = 12  # [m/s^2]
+NT = 13
+
+# --- frame offset (out[R_*] of frame_offset) ----------------------------------------------
+R_D = 0  # origin of frame b in frame a, less its straight-track position (3) [m]
+R_OM = 3  # rotation of frame b relative to frame a, in a's axes (3) [rad]
+R_DD = 6  # their rates (3 + 3) [m/s], [rad/s]
+R_OMD = 9
+NR = 12
 
 
 @jit
-def _bump_force(d, bs_d, bs_f):
-    """Lateral bump-stop force [N] for the deflection d [m], odd in d.
+def frame_state(track, s, V, g, out):
+    """Track quantities of a trajectory frame at distance ``s`` [m] into ``out[T_*]``.
 
-    ``bs_d`` [m] ascending positive deflections with forces ``bs_f`` [N] (first entry the
-    clearance with zero force); linear between points, extrapolated with the last slope.
+    Curvature, cant and irregularities (``track_at``), heading and offset (``heading_at``),
+    and the apparent gravity in the frame's axes, g_y = g sin φ - V² κ cos φ and
+    g_z = g cos φ + V² κ sin φ (gravity minus the centripetal acceleration V² κ of the
+    frame's origin, which points toward +y in the horizontal plane).
     """
+    kap, dkap, phi, dphi, lat, dlat, vert, dvert = track_at(track, s)
+    heading, offset = heading_at(track, s)
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    out[T_S] = s
+    out[T_KAPPA] = kap
+    out[T_DKAPPA] = dkap
+    out[T_PHI] = phi
+    out[T_DPHI] = dphi
+    out[T_LAT] = lat
+    out[T_DLAT] = dlat
+    out[T_VERT] = vert
+    out[T_DVERT] = dvert
+    out[T_HEADING] = heading
+    out[T_OFFSET] = offset
+    out[T_GY] = g * sphi - V * V * kap * cphi
+    out[T_GZ] = g * cphi + V * V * kap * sphi
+
+
+@jit
+def frame_offset(fa, fb, V, out):
+    """Position and rotation of trajectory frame b in frame a, with their rates, into
+    ``out[R_*]`` (``fa``, ``fb``: the frames' ``T_*`` rows).
+
+    With Δs = s_b - s_a, the heading difference Δθ = θ_b - θ_a, the centreline's offset at
+    s_b from the tangent at s_a, Y = Y(s_b) - Y(s_a) - θ_a Δs (``heading_at``: exact for the
+    tabulated curvature), and frame a rolled by its cant φ_a:
+
+    - origin of b in a's axes, less its straight-track position (Δs, 0, 0):
+      d = (-Δs Δθ²/6, Y cos φ_a, -Y sin φ_a) (the chord of a curve is shorter than its arc
+      by Δs Δθ²/6 for constant curvature; the centreline offset lies in the horizontal
+      plane, which frame a's cant tilts);
+    - rotation of b relative to a: ω = (φ_b - φ_a, Δθ sin φ_a, Δθ cos φ_a) (the heading turns
+      about the vertical, which in a's axes is (0, sin φ_a, cos φ_a));
+    - their time derivatives at speed V (d/dt = V d/ds, both frames moving).
+
+    First order in the small relative quantities Δθ, φ_b - φ_a, Y/Δs (the leading order in
+    each component, exact in the common cant φ_a); neglected are terms of their second
+    order, e.g. for a 19 m car body at R = 250 m (Δθ = 0.038 rad, Y = 0.18 m) about
+    Y Δθ = 7 mm of lateral offset at the ends of a 9.5 m lever and 1e-3 of the rotations
+    (``tests/vehicle/test_frames.py`` measures the order against the exact plane geometry).
+    """
+    ds = fb[T_S] - fa[T_S]
+    dth = fb[T_HEADING] - fa[T_HEADING]
+    yoff = fb[T_OFFSET] - fa[T_OFFSET] - fa[T_HEADING] * ds
+    ca = math.cos(fa[T_PHI])
+    sa = math.sin(fa[T_PHI])
+    # rates: d(Δθ)/dt = V (κ_b - κ_a), dY/dt = V (Δθ - κ_a Δs), dφ_a/dt = V φ'_a
+    ddth = V * (fb[T_KAPPA] - fa[T_KAPPA])
+    dyoff = V * (dth - fa[T_KAPPA] * ds)
+    dphia = V * fa[T_DPHI]
+    out[R_D + 0] = -ds * dth * dth / 6.0
+    out[R_D + 1] = yoff * ca
+    out[R_D + 2] = -yoff * sa
+    out[R_OM + 0] = fb[T_PHI] - fa[T_PHI]
+    out[R_OM + 1] = dth * sa
+    out[R_OM + 2] = dth * ca
+    out[R_DD + 0] = -ds * dth * ddth / 3.0
+    out[R_DD + 1] = dyoff * ca - yoff * sa * dphia
+    out[R_DD + 2] = -dyoff * sa - yoff * ca * dphia
+    out[R_OMD + 0] = V * (fb[T_DPHI] - fa[T_DPHI])
+    out[R_OMD + 1] = ddth * sa + dth * ca * dphia
+    out[R_OMD + 2] = ddth * ca - dth * sa * dphia
+
+
+@jit
+def table_force(tables, start, n, d):
+    """Odd force of a force table [N] at the deflection d [m]: 0 within the first row's
+    deflection (the clearance), linear between rows, extrapolated with the last slope,
+    opposite in sign to d (rows ``start .. start + n - 1`` of ``tables``)."""
     x = abs(d)
-    n = bs_d.shape[0]
-    if x <= bs_d[0]:
+    dd = tables["deflection"]
+    ff = tables["force"]
+    if x <= dd[start]:
         return 0.0
-    i = 0
-    while i < n - 2 and x > bs_d[i + 1]:
+    i = start
+    last = start + n - 2
+    while i < last and x > dd[i + 1]:
         i += 1
-    f = bs_f[i] + (bs_f[i + 1] - bs_f[i]) * (x - bs_d[i]) / (bs_d[i + 1] - bs_d[i])
-    return f if d > 0.0 else -f
+    f = ff[i] + (ff[i + 1] - ff[i]) * (x - dd[i]) / (dd[i + 1] - dd[i])
+    return -f if d > 0.0 else f
+
+
+@jit
+def local_track(fw, fl, x, V):
+    """The local track frame under a wheelset that sits ``x`` ahead of its frame's origin,
+    relative to that frame (``fw``: the wheelset frame's ``T_*`` row, ``fl``: the local
+    track's): centreline offset yc and its rate, heading difference dth and its rate, cant
+    difference dph and its rate.
+
+    The local frame is the wheelset's frame shifted laterally by yc and turned by dth
+    (about z) and dph (about x) about the wheelset's centre, with yc = x² (2κ(s) + κ(s+x))/6
+    and dth = x (κ(s) + κ(s+x))/2: the small-angle composition of poses of the bogie model
+    before the data-driven one, kept as it was so that the single bogie gives its results.
+    Exact (to small angles) for κ linear over [s, s+x], i.e. within a section; across a
+    section end it misses up to x³ Δκ'/6 of offset (10 µm at the single bogie's wheelsets,
+    a = 1.28 m, entering curve_R250's transition), and it leaves out the lateral shift
+    r0 Δφ of a wheelset centre turned by the cant difference about the rail level (0.9 mm
+    in curve_R250's cant run-out). A wheelset in its own frame (x = 0, the full vehicle)
+    needs none of it: its contact is solved in its own frame, and the elements to its bogie
+    transform frames exactly for the tabulated curvature (:func:`frame_offset`).
+    """
+    if x == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    k0, k1 = fw[T_KAPPA], fl[T_KAPPA]
+    yc = x * x * (2.0 * k0 + k1) / 6.0
+    dyc = V * x * x * (2.0 * fw[T_DKAPPA] + fl[T_DKAPPA]) / 6.0
+    dth = x * (k0 + k1) / 2.0
+    ddth = V * (k1 - k0)
+    dph = fl[T_PHI] - fw[T_PHI]
+    ddph = V * (fl[T_DPHI] - fw[T_DPHI])
+    return yc, dyc, dth, ddth, dph, ddph
 
 
 @jit
@@ -226,6 +324,120 @@ def datum_gap(rail, wr, y_ws, z_ws, roll):
 
 
 @jit
+def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
+    """Forces and moments of every spring-damper element on its two bodies, added to
+    ``frc[body, 0:6]`` (force and moment about the centre of mass, in the body's frame axes).
+
+    Element j joins bodies a and b at one point (``arm_a`` from a's centre of mass in a's
+    axes, ``arm_b`` from b's in b's). The deflection u is the displacement of the point on
+    a minus that of the point on b, both in a's axes (small rotations: r + θ × arm; frame b
+    transformed into a by :func:`frame_offset` when the two frames differ), its rate w
+    likewise; the force on a is F = -k u - D(w) + preload + carried load (+ the force table
+    on its axis), with D(w) = c w (linear, table) or F_b tanh(c w / F_b) (blow-off); the
+    rotational part M = -k_r Δθ - c_r Δθ̇ on the relative rotation. b gets -F and -M (turned
+    into its own axes).
+    """
+    rel = np.zeros(NR)
+    for j in range(springs.shape[0]):
+        a = springs["a"][j]
+        b = springs["b"][j]
+        rax, ray, raz = springs["arm_a"][j, 0], springs["arm_a"][j, 1], springs["arm_a"][j, 2]
+        rbx, rby, rbz = springs["arm_b"][j, 0], springs["arm_b"][j, 1], springs["arm_b"][j, 2]
+        cx, cy, cz = cross(pos[a, 3], pos[a, 4], pos[a, 5], rax, ray, raz)
+        uax, uay, uaz = pos[a, 0] + cx, pos[a, 1] + cy, pos[a, 2] + cz
+        cx, cy, cz = cross(vel[a, 3], vel[a, 4], vel[a, 5], rax, ray, raz)
+        vax, vay, vaz = vel[a, 0] + cx, vel[a, 1] + cy, vel[a, 2] + cz
+        cx, cy, cz = cross(pos[b, 3], pos[b, 4], pos[b, 5], rbx, rby, rbz)
+        ubx, uby, ubz = pos[b, 0] + cx, pos[b, 1] + cy, pos[b, 2] + cz
+        cx, cy, cz = cross(vel[b, 3], vel[b, 4], vel[b, 5], rbx, rby, rbz)
+        vbx, vby, vbz = vel[b, 0] + cx, vel[b, 1] + cy, vel[b, 2] + cz
+        # b's rotation and rate, in a's axes
+        tbx, tby, tbz = pos[b, 3], pos[b, 4], pos[b, 5]
+        wbx, wby, wbz = vel[b, 3], vel[b, 4], vel[b, 5]
+        moved = bodies["frame_x"][a] != bodies["frame_x"][b]
+        if moved:
+            frame_offset(fr[a], fr[b], V, rel)
+            # the point's nominal position in b's frame turns with b's frame
+            px = bodies["cg"][b, 0] + rbx
+            py = bodies["cg"][b, 1] + rby
+            pz = bodies["cg"][b, 2] + rbz
+            cx, cy, cz = cross(rel[R_OM], rel[R_OM + 1], rel[R_OM + 2], px, py, pz)
+            ubx += rel[R_D] + cx
+            uby += rel[R_D + 1] + cy
+            ubz += rel[R_D + 2] + cz
+            cx, cy, cz = cross(rel[R_OMD], rel[R_OMD + 1], rel[R_OMD + 2], px, py, pz)
+            vbx += rel[R_DD] + cx
+            vby += rel[R_DD + 1] + cy
+            vbz += rel[R_DD + 2] + cz
+            tbx += rel[R_OM]
+            tby += rel[R_OM + 1]
+            tbz += rel[R_OM + 2]
+            wbx += rel[R_OMD]
+            wby += rel[R_OMD + 1]
+            wbz += rel[R_OMD + 2]
+        k = springs["k"][j]
+        c = springs["c"][j]
+        dx, dy, dz = uax - ubx, uay - uby, uaz - ubz
+        wx, wy, wz = vax - vbx, vay - vby, vaz - vbz
+        law = springs["law"][j]
+        if law == LAW_BLOW_OFF:
+            fb = springs["blow_off"][j]
+            fx = -k[0] * dx - fb * math.tanh(c[0] * wx / fb)
+            fy = -k[1] * dy - fb * math.tanh(c[1] * wy / fb)
+            fz = -k[2] * dz - fb * math.tanh(c[2] * wz / fb)
+        else:
+            fx = -k[0] * dx - c[0] * wx
+            fy = -k[1] * dy - c[1] * wy
+            fz = -k[2] * dz - c[2] * wz
+        if law == LAW_TABLE:
+            axis = springs["table_axis"][j]
+            start = springs["table_start"][j]
+            n = springs["table_len"][j]
+            if axis == 0:
+                fx += table_force(tables, start, n, dx)
+            elif axis == 1:
+                fy += table_force(tables, start, n, dy)
+            else:
+                fz += table_force(tables, start, n, dz)
+        f0 = springs["preload"][j]
+        fx += f0[0]
+        fy += f0[1]
+        fz += f0[2]
+        m = springs["carried"][j]
+        if m[0] != 0.0 or m[1] != 0.0 or m[2] != 0.0:
+            fy += m[0] * fr[b, T_GY]
+            fz += m[1] * fr[b, T_GZ] + m[2] * fr[b, T_GY]
+        kr = springs["kr"][j]
+        cr = springs["cr"][j]
+        mx = -kr[0] * (pos[a, 3] - tbx) - cr[0] * (vel[a, 3] - wbx)
+        my = -kr[1] * (pos[a, 4] - tby) - cr[1] * (vel[a, 4] - wby)
+        mz = -kr[2] * (pos[a, 5] - tbz) - cr[2] * (vel[a, 5] - wbz)
+        # on a
+        cx, cy, cz = cross(rax, ray, raz, fx, fy, fz)
+        frc[a, 0] += fx
+        frc[a, 1] += fy
+        frc[a, 2] += fz
+        frc[a, 3] += cx + mx
+        frc[a, 4] += cy + my
+        frc[a, 5] += cz + mz
+        # on b: -F and -M, turned into b's axes (v_b = v_a - ω × v_a to first order)
+        gx, gy, gz = -fx, -fy, -fz
+        nx, ny, nz = -mx, -my, -mz
+        if moved:
+            cx, cy, cz = cross(rel[R_OM], rel[R_OM + 1], rel[R_OM + 2], gx, gy, gz)
+            gx, gy, gz = gx - cx, gy - cy, gz - cz
+            cx, cy, cz = cross(rel[R_OM], rel[R_OM + 1], rel[R_OM + 2], nx, ny, nz)
+            nx, ny, nz = nx - cx, ny - cy, nz - cz
+        cx, cy, cz = cross(rbx, rby, rbz, gx, gy, gz)
+        frc[b, 0] += gx
+        frc[b, 1] += gy
+        frc[b, 2] += gz
+        frc[b, 3] += cx + nx
+        frc[b, 4] += cy + ny
+        frc[b, 5] += cz + nz
+
+
+@jit
 def rhs_kernel(
     t,
     y,
@@ -234,10 +446,13 @@ def rhs_kernel(
     rec_w,
     rec_ws,
     rec_g,
+    rec_b,
     par,
-    spin_inertia,
-    spin_of,
-    rings,
+    bodies,
+    springs,
+    contacts,
+    spins,
+    tables,
     track,
     wheel,
     rail,
@@ -245,28 +460,24 @@ def rhs_kernel(
     htable,
     ktable,
     creep_p,
-    bs_d,
-    bs_f,
     buf,
 ):
-    """State derivative ``dydt`` of the bogie at time t [s]; fills the recording arrays.
+    """State derivative ``dydt`` of the vehicle at time t [s]; fills the recording arrays.
 
     Parameters
     ----------
     t : float
-        Time [s]; the bogie centre is at ``s = par[P_S0] + V t``.
+        Time [s]; the vehicle reference is at ``s = par[P_S0] + V t``.
     y, dydt : float64[n]
         State (layout in the module docstring) and its derivative (output).
-    rec_c, rec_w, rec_ws, rec_g : float64 arrays
-        Recording arrays (shapes ``[2,2,2,NC]``, ``[2,2,NW]``, ``[2,NS]``, ``[NG]``), output.
+    rec_c, rec_w, rec_ws, rec_g, rec_b : float64 arrays
+        Recording arrays (shapes ``[nws,2,2,NC]``, ``[nws,2,NW]``, ``[nws,NS]``, ``[NG]``,
+        ``[nbody,NB]``), output.
     par : float64[NPAR]
-        Model parameters (``P_*``).
-    spin_inertia : float64[nspin]
-        Spin inertia of each spin body [kg m^2].
-    spin_of : int64[2, 2, 2]
-        Spin body of (wheelset, side 0 left / 1 right, region 0 tread / 1 flange).
-    rings : int64[nring, 4]
-        Free flange rings: (ring spin index, tread spin index, wheelset, side).
+        Speed, gravity, start distance and the contact parameters (``P_*``).
+    bodies, springs, contacts, spins, tables : structured arrays
+        The vehicle (``bogiesim.vehicle.fields``: ``BODY_DTYPE``, ``SPRING_DTYPE``,
+        ``CONTACT_DTYPE``, ``SPIN_DTYPE``, ``TABLE_DTYPE``).
     track : TrackTable
         Track geometry table (``bogiesim.track``).
     wheel, rail : ProfileTable
@@ -279,145 +490,95 @@ def rhs_kernel(
         Kalker coefficient table (``bogiesim.contact.kalker``).
     creep_p : float64[2, np]
         Creep model parameters of the tread and flange regions.
-    bs_d, bs_f : float64 arrays
-        Lateral bump-stop characteristic (deflection [m], force [N]).
     buf : float64[MAXPTS, NFIELDS]
         Work array for the contact search.
 
     Notes
     -----
-    Equations (small rotations, bogie frame with angular velocity Ω = V κ about z):
-    m r̈ = F + m g_c - m a_O - m Ω̇ × r - 2 m Ω × ṙ, with g_c = g (0, sin φ_c, cos φ_c) the
-    gravity and a_O = V² κ (0, cos φ_c, -sin φ_c) the centripetal acceleration of the frame
-    origin; I θ̈ = M - I Ω̇ e_z for yaw. The wheelset gets the gyroscopic moments of its spin
-    bodies: roll I_x φ̈ = M_x - Σ I_k Ω_k (ψ̇ + V κ), yaw I_z ψ̈ = M_z + Σ I_k Ω_k φ̇ (angular
-    momentum -I_k Ω_k e_y turned by the yaw rate ψ̇ + Vκ and the roll rate φ̇); spin bodies
-    I_k Ω̇_k = -(M · e_axle) + bearing torques. Contact forces act at the contact points
-    themselves: for a flange point x_F ahead of the wheel centre the axial moment contains
-    the paper's M_Z = Q x_F (Eq. 25), which turns a free flange against the rolling
-    direction; creepages are those of Kalker (slip of the wheel material point relative to
-    the rail material point over V, docs/architecture.md).
+    Equations of a body (small rotations, its trajectory frame turning at Ω = V κ about z,
+    the body's centre of mass nominally at ``cg``, x_c = cg_x):
+    m ẍ = F_x + 2 m Ω ẏ; m ÿ = F_y + m g_y - m Ω̇ x_c - 2 m Ω ẋ; m z̈ = F_z + m g_z
+    (F + m g_c - m a_O - m Ω̇ × r - 2 m Ω × ṙ, with g_c = g (0, sin φ, cos φ) the gravity
+    and a_O = V² κ (0, cos φ, -sin φ) the centripetal acceleration of the frame's origin);
+    I_x φ̈ = M_x - H (ψ̇ + Ω), I_y θ̈ = M_y, I_z ψ̈ = M_z + H φ̇ - I_z Ω̇, where H = Σ I_k Ω_k
+    is the spin angular momentum of a wheelset (angular momentum -H e_y turned by the yaw
+    rate ψ̇ + Ω and the roll rate φ̇; 0 for other bodies). Spin bodies:
+    I_k Ω̇_k = -(M · e_axle) + bearing torques. A track-following body has no degree of
+    freedom; what its elements put on it goes into its constraint. Contact forces act at
+    the contact points themselves: for a flange point x_F ahead of the wheel centre the
+    axial moment contains the paper's M_Z = Q x_F (Eq. 25), which turns a free flange
+    against the rolling direction; creepages are those of Kalker (slip of the wheel
+    material point relative to the rail material point over V, docs/architecture.md).
     """
     V = par[P_V]
     g = par[P_G]
     s = par[P_S0] + V * t
-    kap0, dkap0, phc0, dphc0, _l0, _dl0, _v0, _dv0 = track_at(track, s)
-    cphi = math.cos(phc0)
-    sphi = math.sin(phc0)
-    # apparent accelerations in the bogie frame (gravity minus centripetal of the origin)
-    gy = g * sphi - V * V * kap0 * cphi
-    gz = g * cphi + V * V * kap0 * sphi
-    om = V * kap0  # yaw rate of the bogie frame [rad/s]
-    omd = V * V * dkap0  # its derivative [rad/s^2]
-
+    nb = bodies.shape[0]
+    nspin = spins.shape[0]
     n = y.shape[0]
+    spin0 = n - nspin
+    nq = spin0 // 2
+
     kout = np.empty((MAXPTS, NK))  # per-point forces of one wheel (wheel_contact)
+    fr = np.empty((nb, NT))  # trajectory frame of each body
+    fl = np.empty(NT)  # local track frame under a wheelset
+    pos = np.empty((nb, 6))  # pose and rates of each body in its frame
+    vel = np.empty((nb, 6))
+    frc = np.zeros((nb, 6))  # forces and moments on each body, its frame axes
     for i in range(n):
         dydt[i] = 0.0
-    for i in range(NQ):
-        dydt[i] = y[NQ + i]
+    for i in range(nq):
+        dydt[i] = y[nq + i]
     rec_c[:, :, :, :] = 0.0
     rec_w[:, :, :] = 0.0
     rec_ws[:, :] = 0.0
     rec_g[:] = 0.0
+    rec_b[:, :] = 0.0
+
+    for b in range(nb):
+        frame_state(track, s + bodies["frame_x"][b], V, g, fr[b])
+        for i in range(6):
+            q = bodies["dof"][b, i]
+            if q >= 0:
+                pos[b, i] = y[q]
+                vel[b, i] = y[nq + q]
+            else:
+                pos[b, i] = bodies["pose"][b, i]
+                vel[b, i] = 0.0
+    # the vehicle reference (s itself)
+    kap_ref, _dk, phi_ref, _dp, _l, _dl, _v, _dv = track_at(track, s)
     rec_g[G_S] = s
-    rec_g[G_KAPPA] = kap0
-    rec_g[G_PHI] = phc0
+    rec_g[G_KAPPA] = kap_ref
+    rec_g[G_PHI] = phi_ref
 
-    # generalised forces, accumulated in the bogie frame
-    # frame: Fx Fy Fz Mx My Mz ; wheelsets: Fx Fy Fz Mx Mz ; spins: torques
-    ffx = ffy = ffz = fmx = fmy = fmz = 0.0
-    wfx0 = wfy0 = wfz0 = wmx0 = wmz0 = 0.0
-    wfx1 = wfy1 = wfz1 = wmx1 = wmz1 = 0.0
-    nspin = n - SPIN0
-    # spin torques accumulate directly in dydt (divided by inertia at the end)
+    _springs(springs, tables, bodies, fr, pos, vel, frc, V)
 
-    zf = par[P_ZF]
-    zw = par[P_ZW]
-    xf = y[FRAME + 0]
-    yf = y[FRAME + 1]
-    zfr = y[FRAME + 2]
-    rf = y[FRAME + 3]
-    pf = y[FRAME + 4]
-    wf = y[FRAME + 5]
-    vxf = y[NQ + FRAME + 0]
-    vyf = y[NQ + FRAME + 1]
-    vzf = y[NQ + FRAME + 2]
-    vrf = y[NQ + FRAME + 3]
-    vpf = y[NQ + FRAME + 4]
-    vwf = y[NQ + FRAME + 5]
-
+    # ---- wheel-rail contact of every wheelset ---------------------------------------------
     total_power = 0.0
     total_fx = 0.0
     total_fy = 0.0
     total_mz = 0.0
-
-    for iw in range(2):
-        o = WS[iw]
-        xi_pos = par[P_XW] if iw == 0 else -par[P_XW]
-        xw = y[o + 0]
-        yw = y[o + 1]
-        zww = y[o + 2]
-        rw = y[o + 3]
-        ww = y[o + 4]
-        vxw = y[NQ + o + 0]
-        vyw = y[NQ + o + 1]
-        vzw = y[NQ + o + 2]
-        vrw = y[NQ + o + 3]
-        vww = y[NQ + o + 4]
-
-        # ---- primary suspension: two axleboxes, frame point p = (x_i, ±d, z_p) ----------
-        wfx = wfy = wfz = wmx = wmz = 0.0
-        for side in range(2):
-            sg = -1.0 if side == 0 else 1.0
-            py_ = sg * par[P_DP]
-            # arms from the centres of mass
-            awx, awy, awz = 0.0, py_, par[P_ZP] - zw
-            afx, afy, afz = xi_pos, py_, par[P_ZP] - zf
-            # displacement of the point on the wheelset (rotation roll, 0, yaw)
-            cx, cy_, cz = cross(rw, 0.0, ww, awx, awy, awz)
-            ux_w, uy_w, uz_w = xw + cx, yw + cy_, zww + cz
-            cx, cy_, cz = cross(vrw, 0.0, vww, awx, awy, awz)
-            vx_w, vy_w, vz_w = vxw + cx, vyw + cy_, vzw + cz
-            cx, cy_, cz = cross(rf, pf, wf, afx, afy, afz)
-            ux_f, uy_f, uz_f = xf + cx, yf + cy_, zfr + cz
-            cx, cy_, cz = cross(vrf, vpf, vwf, afx, afy, afz)
-            vx_f, vy_f, vz_f = vxf + cx, vyf + cy_, vzf + cz
-            fx = -par[P_KPX] * (ux_w - ux_f) - par[P_CPX] * (vx_w - vx_f)
-            fy = -par[P_KPY] * (uy_w - uy_f) - par[P_CPY] * (vy_w - vy_f)
-            fz = -par[P_KPZ] * (uz_w - uz_f) - par[P_CPZ] * (vz_w - vz_f) + par[P_PPRE]
-            # on the wheelset
-            mx, my, mz = cross(awx, awy, awz, fx, fy, fz)
-            wfx += fx
-            wfy += fy
-            wfz += fz
-            wmx += mx
-            wmz += mz
-            # reaction on the frame
-            mx, my, mz = cross(afx, afy, afz, -fx, -fy, -fz)
-            ffx -= fx
-            ffy -= fy
-            ffz -= fz
-            fmx += mx
-            fmy += my
-            fmz += mz
-
-        # ---- local track frame under this wheelset ----------------------------------------
-        si = s + xi_pos
-        kap1, dkap1, phc1, dphc1, lat1, dlat1, vert1, dvert1 = track_at(track, si)
-        # centreline offset and heading at x_i relative to the bogie frame (κ linear on [s, s_i])
-        yc = xi_pos * xi_pos * (2.0 * kap0 + kap1) / 6.0
-        dyc = V * xi_pos * xi_pos * (2.0 * dkap0 + dkap1) / 6.0
-        dth = xi_pos * (kap0 + kap1) / 2.0  # heading of the local track minus the bogie frame
-        dph = phc1 - phc0  # cant angle difference
-        yl = yw - yc - lat1
-        vyl = vyw - dyc - V * dlat1
-        zl = zww - vert1
-        vzl = vzw - V * dvert1
+    traction = 0.0
+    for iw in range(contacts.shape[0]):
+        b = contacts["body"][iw]
+        xi_pos = bodies["cg"][b, 0]
+        fw = fr[b]
+        if xi_pos == 0.0:
+            fl[:] = fw[:]
+        else:
+            frame_state(track, fw[T_S] + xi_pos, V, g, fl)
+        xw, yw, zww, rw, ww = pos[b, 0], pos[b, 1], pos[b, 2], pos[b, 3], pos[b, 5]
+        vxw, vyw, vzw, vrw, vww = vel[b, 0], vel[b, 1], vel[b, 2], vel[b, 3], vel[b, 5]
+        yc, dyc, dth, ddth, dph, ddph = local_track(fw, fl, xi_pos, V)
+        yl = yw - yc - fl[T_LAT]
+        vyl = vyw - dyc - V * fl[T_DLAT]
+        zl = zww - fl[T_VERT]
+        vzl = vzw - V * fl[T_DVERT]
         rl = rw - dph
-        vrl = vrw - V * (dphc1 - dphc0)
+        vrl = vrw - ddph
         wl = ww - dth
-        vwl = vww - V * (kap1 - kap0)
+        vwl = vww - ddth
+        kap1 = fl[T_KAPPA]
         # axle direction in local track axes (roll about x, then yaw about z)
         cr, sr = math.cos(rl), math.sin(rl)
         cyw, syw = math.cos(wl), math.sin(wl)
@@ -429,11 +590,13 @@ def rhs_kernel(
         for side in range(2):
             sg = -1.0 if side == 0 else 1.0
             wrs = wr[side]
+            sp_tread = contacts["spin"][iw, side, 0]
+            sp_flange = contacts["spin"][iw, side, 1]
             # contact points and their forces: the per-point physics shared with the
             # flange-contact rig (bogiesim.contact._wheel_contact_kernel.wheel_contact)
             npts = wheel_contact(
                 wheel, rail, wrs, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl,
-                y[SPIN0 + spin_of[iw, side, 0]], y[SPIN0 + spin_of[iw, side, 1]], V, kap1,
+                y[spin0 + sp_tread], y[spin0 + sp_flange], V, kap1,
                 par[P_CONTACT : P_CONTACT + NCP], htable, ktable, creep_p, buf, kout,
             )  # fmt: skip
             tread_gap = 1.0
@@ -453,7 +616,7 @@ def rhs_kernel(
                     tread_touch = True
                 # the axial part of the moment drives the spin body this point belongs to
                 ma = o[K_MAX]
-                dydt[SPIN0 + spin_of[iw, side, reg]] -= ma
+                dydt[spin0 + contacts["spin"][iw, side, reg]] -= ma
                 lfx += o[K_FCX]
                 lfy += o[K_FCY]
                 lfz += o[K_FCZ]
@@ -503,9 +666,9 @@ def rhs_kernel(
             rw_[W_LIFT] = lift if lift > 0.0 else 0.0
         rec_ws[iw, S_H] = -lfy
         rec_ws[iw, S_FX] = lfx
-        # contact loads from the local track axes into the bogie frame: rotation by the cant
-        # difference dph about x and the heading difference dth about z (small angles); the
-        # moment about the axle went to the spin bodies
+        # contact loads from the local track axes into the wheelset's frame: rotation by the
+        # cant difference dph about x and the heading difference dth about z (small angles);
+        # the moment about the axle went to the spin bodies
         bfx = lfx - dth * lfy
         bfy = lfy + dth * lfx - dph * lfz
         bfz = lfz + dph * lfy
@@ -513,115 +676,72 @@ def rhs_kernel(
         bmz = lmz + dph * lmy
         total_fx += bfx
         total_fy += bfy
-        # yaw moment of the contact loads about the bogie centre (for the power balance)
-        total_mz += bmz + xi_pos * bfy - yw * bfx
-        rec_ws[iw, S_MZ] = bmz + xi_pos * bfy - yw * bfx
-        wfx += bfx
-        wfy += bfy
-        wfz += bfz
-        wmx += bmx
-        wmz += bmz
-        if iw == 0:
-            wfx0, wfy0, wfz0, wmx0, wmz0 = wfx, wfy, wfz, wmx, wmz
-        else:
-            wfx1, wfy1, wfz1, wmx1, wmz1 = wfx, wfy, wfz, wmx, wmz
+        # yaw moment of the contact loads about the origin of the wheelset's frame (the
+        # power balance: a frame moving at V and turning at V κ takes -V (F_x + κ M_z))
+        mzo = bmz + xi_pos * bfy - yw * bfx
+        total_mz += mzo
+        traction -= V * (bfx + fw[T_KAPPA] * mzo)
+        rec_ws[iw, S_MZ] = mzo
+        frc[b, 0] += bfx
+        frc[b, 1] += bfy
+        frc[b, 2] += bfz
+        frc[b, 3] += bmx
+        frc[b, 5] += bmz
 
-    # ---- free flange rings: bearing friction torque between ring and tread ----------------
-    for j in range(rings.shape[0]):
-        kr = rings[j, 0]
-        kt = rings[j, 1]
-        load = rec_c[rings[j, 2], rings[j, 3], 1, C_N]
-        dom = y[SPIN0 + kr] - y[SPIN0 + kt]
-        torque = -(par[P_BMU] * load * 0.5 * par[P_BD] + par[P_BDRAG]) * math.tanh(
-            dom / par[P_BSLIP]
-        )
-        dydt[SPIN0 + kr] += torque
-        dydt[SPIN0 + kt] -= torque
-
-    # ---- secondary suspension: frame to the car-body share (follows the track) ------------
-    mc = par[P_MC]
-    # quasi-static car-body load, split over the two sides with the roll load transfer
-    cfy = mc * gy
-    cfz = mc * gz
-    dfz = -(par[P_ZC] - par[P_ZS]) * cfy / (2.0 * par[P_DS])
-    # the car body follows the track; vertically it sits where it carries exactly its load
-    # in the static equilibrium (frame z, roll, pitch references)
-    dzf = zfr - par[P_ZREF]
-    drf = rf - par[P_RREF]
-    dpf = pf - par[P_PREF]
-    for side in range(2):
-        sg = -1.0 if side == 0 else 1.0
-        afx, afy, afz = 0.0, sg * par[P_DS], par[P_ZS] - zf
-        cx, cy_, cz = cross(drf, dpf, wf, afx, afy, afz)
-        ux, uy, uz = xf + cx, yf + cy_, dzf + cz
-        cx, cy_, cz = cross(vrf, vpf, vwf, afx, afy, afz)
-        vy, vz = vyf + cy_, vzf + cz  # no longitudinal secondary damper
-        fx = -par[P_KSX] * ux
-        fy = 0.5 * cfy - par[P_KSY] * uy - par[P_CSY] * vy
-        fz = 0.5 * cfz + sg * dfz - par[P_KSZ] * uz - par[P_CSZ] * vz
-        mx, my, mz = cross(afx, afy, afz, fx, fy, fz)
-        ffx += fx
-        ffy += fy
-        ffz += fz
-        fmx += mx
-        fmy += my
-        fmz += mz
-        # yaw damper (longitudinal)
-        afx, afy, afz = 0.0, sg * par[P_DYD], par[P_ZYD] - zf
-        cx, cy_, cz = cross(vrf, vpf, vwf, afx, afy, afz)
-        # linear, limited smoothly to the blow-off force: F = -F_b tanh(c v / F_b)
-        fx = -par[P_FBO] * math.tanh(par[P_CYD] * (vxf + cx) / par[P_FBO])
-        mx, my, mz = cross(afx, afy, afz, fx, 0.0, 0.0)
-        ffx += fx
-        fmx += mx
-        fmy += my
-        fmz += mz
-    # lateral bump stop at its height, anti-roll bar
-    afz = par[P_ZBS] - zf
-    ub = yf - rf * afz
-    fy = -_bump_force(ub, bs_d, bs_f)
-    ffy += fy
-    fmx += -afz * fy
-    fmx += -par[P_KROLL] * drf
-
-    # ---- equations of motion ------------------------------------------------------------
-    mf = par[P_MF]
-    dydt[NQ + FRAME + 0] = (ffx + 2.0 * mf * om * vyf) / mf
-    dydt[NQ + FRAME + 1] = (ffy + mf * gy - 2.0 * mf * om * vxf) / mf
-    dydt[NQ + FRAME + 2] = (ffz + mf * gz) / mf
-    dydt[NQ + FRAME + 3] = fmx / par[P_IFX]
-    dydt[NQ + FRAME + 4] = fmy / par[P_IFY]
-    dydt[NQ + FRAME + 5] = fmz / par[P_IFZ] - omd
-    mw = par[P_MW]
-    for iw in range(2):
-        o = WS[iw]
-        xi_pos = par[P_XW] if iw == 0 else -par[P_XW]
-        if iw == 0:
-            fx, fy, fz, mx, mz = wfx0, wfy0, wfz0, wmx0, wmz0
-        else:
-            fx, fy, fz, mx, mz = wfx1, wfy1, wfz1, wmx1, wmz1
-        # angular momentum of the spin bodies of this wheelset: Σ I_k Ω_k
-        hspin = 0.0
-        for k in range(nspin):
-            used = False
-            for side in range(2):
-                for reg in range(2):
-                    if spin_of[iw, side, reg] == k:
-                        used = True
-            if used:
-                hspin += spin_inertia[k] * y[SPIN0 + k]
-        vxw = y[NQ + o + 0]
-        vyw = y[NQ + o + 1]
-        dydt[NQ + o + 0] = (fx + 2.0 * mw * om * vyw) / mw
-        dydt[NQ + o + 1] = (fy + mw * gy - mw * omd * xi_pos - 2.0 * mw * om * vxw) / mw
-        dydt[NQ + o + 2] = (fz + mw * gz) / mw
-        dydt[NQ + o + 3] = (mx - hspin * (y[NQ + o + 4] + om)) / par[P_IWX]
-        dydt[NQ + o + 4] = (mz + hspin * y[NQ + o + 3]) / par[P_IWZ] - omd
+    # ---- free flange rings: bearing friction torque between ring and the body it rides on
     for k in range(nspin):
-        dydt[SPIN0 + k] /= spin_inertia[k]
+        kt = spins["rides_on"][k]
+        if kt < 0:
+            continue
+        load = rec_c[spins["contact"][k], spins["side"][k], 1, C_N]
+        dom = y[spin0 + k] - y[spin0 + kt]
+        torque = -(
+            spins["bearing_mu"][k] * load * 0.5 * spins["bearing_d"][k] + spins["bearing_drag"][k]
+        ) * math.tanh(dom / spins["bearing_slip"][k])
+        dydt[spin0 + k] += torque
+        dydt[spin0 + kt] -= torque
+
+    # ---- equations of motion --------------------------------------------------------------
+    hspin = np.zeros(nb)  # spin angular momentum of each wheelset, Σ I_k Ω_k
+    for k in range(nspin):
+        hspin[spins["body"][k]] += spins["inertia"][k] * y[spin0 + k]
+    for b in range(nb):
+        f = fr[b]
+        rb = rec_b[b]
+        rb[B_S] = f[T_S]
+        rb[B_KAPPA] = f[T_KAPPA]
+        rb[B_PHI] = f[T_PHI]
+        if bodies["kind"][b] == KIND_TRACK:
+            continue
+        m = bodies["mass"][b]
+        rb[B_FX] = frc[b, 0] / m
+        rb[B_FY] = frc[b, 1] / m
+        rb[B_FZ] = frc[b, 2] / m
+        om = V * f[T_KAPPA]  # yaw rate of the frame [rad/s]
+        omd = V * V * f[T_DKAPPA]  # its derivative [rad/s^2]
+        q = bodies["dof"][b]
+        inertia = bodies["inertia"][b]
+        h = hspin[b]
+        if q[0] >= 0:
+            dydt[nq + q[0]] = (frc[b, 0] + 2.0 * m * om * vel[b, 1]) / m
+        if q[1] >= 0:
+            dydt[nq + q[1]] = (
+                frc[b, 1] + m * f[T_GY] - m * omd * bodies["cg"][b, 0] - 2.0 * m * om * vel[b, 0]
+            ) / m
+        if q[2] >= 0:
+            dydt[nq + q[2]] = (frc[b, 2] + m * f[T_GZ]) / m
+        if q[3] >= 0:
+            dydt[nq + q[3]] = (frc[b, 3] - h * (vel[b, 5] + om)) / inertia[0]
+        if q[4] >= 0:
+            dydt[nq + q[4]] = frc[b, 4] / inertia[1]
+        if q[5] >= 0:
+            dydt[nq + q[5]] = (frc[b, 5] + h * vel[b, 3]) / inertia[2] - omd
+    for k in range(nspin):
+        dydt[spin0 + k] /= spins["inertia"][k]
 
     rec_g[G_POWER] = total_power
     rec_g[G_RESIST] = total_power / V
     rec_g[G_FX] = total_fx
     rec_g[G_FY] = total_fy
     rec_g[G_MZ] = total_mz
+    rec_g[G_TRACTION] = traction

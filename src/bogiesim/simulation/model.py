@@ -1,10 +1,13 @@
-"""The bogie model: assembly of the kernel arrays and the Python face of the right-hand side.
+"""The vehicle model: assembly of the kernel arrays and the Python face of the right-hand side.
 
 :func:`build_model` turns a validated scenario (or its parts) into a :class:`Model` that
-holds every array the numba right-hand side (:mod:`bogiesim.simulation._rhs_kernel`) needs, built
-once. ``Model.rhs(t, y)`` is the thin wrapper the integrator calls; ``Model.evaluate(t, y)``
-runs the same kernel and returns the contact quantities and criteria of that evaluation,
-which is what the recorder writes. :func:`static_state` finds the initial equilibrium.
+holds every array the numba right-hand side (:mod:`bogiesim.simulation._rhs_kernel`) needs,
+built once: the vehicle file's topology expanded into bodies and elements
+(:mod:`bogiesim.vehicle.topology`) and assembled into tables with the wheel design's spin
+bodies (:mod:`bogiesim.vehicle.assembly`), the track, profiles and contact parameters.
+``Model.rhs(t, y)`` is the thin wrapper the integrator calls; ``Model.evaluate(t, y)`` runs
+the same kernel and returns the contact quantities and criteria of that evaluation, which is
+what the recorder writes. :func:`static_state` finds the initial equilibrium.
 
 Model and assumptions: ``docs/dynamics.md``.
 """
@@ -30,21 +33,28 @@ from bogiesim.profiles import Profile, ProfileTable
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.track import Track, TrackTable
 from bogiesim.track._track_kernel import track_at
-from bogiesim.vehicle.bogie import (
-    N_WHEELSETS,
-    StateLayout,
-    WheelDesign,
-    ring_table,
-    spin_inertias,
-    spin_map,
+from bogiesim.vehicle.assembly import RingBearing, VehicleArrays, assemble_vehicle
+from bogiesim.vehicle.bogie import StateLayout, WheelDesign
+from bogiesim.vehicle.fields import (
+    DOF_PITCH,
+    DOF_ROLL,
+    DOF_X,
+    DOF_Y,
+    DOF_YAW,
+    DOF_Z,
+    KIND_RIGID,
+    KIND_WHEELSET,
 )
-from bogiesim.vehicle.parameters import G_STANDARD, VehicleParameters, load_vehicle
+from bogiesim.vehicle.parameters import G_STANDARD, AnyVehicleParameters, load_vehicle
+from bogiesim.vehicle.topology import VehicleTopology, expand
 
-#: Unknowns of the equilibrium, by state index. Vertical set: frame x, z, roll, pitch;
-#: wheelset x, z, roll. Lateral set: frame y, yaw; wheelset y, yaw.
-_VERTICAL = (0, 2, 3, 4, *(K.WS[i] + j for i in range(2) for j in (0, 2, 3)))
-_LATERAL = (1, 5, *(K.WS[i] + j for i in range(2) for j in (1, 4)))
-_TRANSLATIONS = frozenset((0, 1, 2, *(K.WS[i] + j for i in range(2) for j in (0, 1, 2))))
+#: Unknowns of the equilibrium, by body kind. Vertical set: x, z, roll, pitch of a rigid
+#: body (bogie frame, free car body), x, z, roll of a wheelset. Lateral set: y, yaw.
+VERTICAL_DOFS = {
+    KIND_RIGID: (DOF_X, DOF_Z, DOF_ROLL, DOF_PITCH),
+    KIND_WHEELSET: (DOF_X, DOF_Z, DOF_ROLL),
+}
+LATERAL_DOFS = {KIND_RIGID: (DOF_Y, DOF_YAW), KIND_WHEELSET: (DOF_Y, DOF_YAW)}
 
 #: Residual forces accepted at an equilibrium, as a share of the static wheel load Q0 =
 #: m_axle g / 2 (moments: of Q0 r0): 1e-4 Q0 is 7 N and 3 N m, a start transient of 1e-4 in
@@ -64,7 +74,7 @@ SETTLE_CHUNK = 0.25
 #: The settling run gives up after this many steps (RK45 takes ~700 per second of settling
 #: here), or when a wheel lifts more than SETTLE_LIFT [m] or a wheelset moves more than
 #: SETTLE_LATERAL [m] from the bogie's track frame (the run's default stops): on the
-#: frozen track the bogie derails, so there is no equilibrium to start from.
+#: frozen track the vehicle derails, so there is no equilibrium to start from.
 SETTLE_MAX_STEPS = 20_000
 SETTLE_LIFT = 0.005
 SETTLE_LATERAL = 0.040
@@ -84,6 +94,7 @@ class Evaluation(NamedTuple):
     wheels: np.ndarray  # [wheelset, side, W_*]
     wheelsets: np.ndarray  # [wheelset, S_*]
     totals: np.ndarray  # [G_*]
+    bodies: np.ndarray  # [body row, B_*]
 
 
 @dataclass
@@ -91,14 +102,13 @@ class Model:
     """Everything the right-hand side needs, as plain arrays (built by :func:`build_model`)."""
 
     design: WheelDesign
-    vehicle: VehicleParameters
+    vehicle: AnyVehicleParameters
+    topology: VehicleTopology
     track: Track
     speed: float  # [m/s]
     start_distance: float  # [m]
     par: np.ndarray
-    spin_inertia: np.ndarray
-    spin_of: np.ndarray
-    rings: np.ndarray
+    arrays: VehicleArrays
     track_table: TrackTable
     wheel: ProfileTable
     rail: ProfileTable
@@ -106,21 +116,26 @@ class Model:
     htable: object
     ktable: np.ndarray
     creep_p: np.ndarray
-    bs_d: np.ndarray
-    bs_f: np.ndarray
     rail_condition: RailCondition | None = None
     layout: StateLayout = field(init=False)
     _buf: np.ndarray = field(init=False, repr=False)
     _rec: tuple = field(init=False, repr=False)
+    _args: tuple = field(init=False, repr=False)
     _last_t: float = field(default=math.nan, init=False, repr=False)
     _last_y: np.ndarray = field(init=False, repr=False)
     nfev: int = field(default=0, init=False)
 
     def __post_init__(self) -> None:
-        self.layout = StateLayout(self.design)
+        self.layout = self.arrays.layout
         self._buf = np.zeros((MAXPTS, NFIELDS))
-        self._rec = _new_records()
+        self._rec = self.new_records()
         self._last_y = np.full(self.layout.size, math.nan)
+        a = self.arrays
+        # the kernel's arguments after the records, in its order, built once
+        self._args = (
+            self.par, a.bodies, a.springs, a.contacts, a.spins, a.tables, self.track_table,
+            self.wheel, self.rail, self.wr, self.htable, self.ktable, self.creep_p, self._buf,
+        )  # fmt: skip
 
     @property
     def cpar(self) -> np.ndarray:
@@ -132,17 +147,49 @@ class Model:
         """Nominal rolling radius [m]."""
         return float(self.wr[0, WR_R0])
 
-    def _call(self, t: float, y: np.ndarray, dydt: np.ndarray, rec: tuple) -> None:
-        K.rhs_kernel(
-            t, y, dydt, *rec, self.par, self.spin_inertia, self.spin_of, self.rings,
-            self.track_table, self.wheel, self.rail, self.wr, self.htable, self.ktable,
-            self.creep_p, self.bs_d, self.bs_f, self._buf,
-        )  # fmt: skip
+    @property
+    def wheelsets(self) -> tuple[str, ...]:
+        """Names of the wheelsets, leading first (the first axis of the contact records)."""
+        return self.topology.wheelsets
+
+    @property
+    def spin_inertia(self) -> np.ndarray:
+        """Spin inertia of every spin body [kg m^2], in state order."""
+        return self.arrays.spins["inertia"]
+
+    @property
+    def rings(self) -> np.ndarray:
+        """Free flange rings as rows (ring spin, spin it rides on, wheelset, side), int64."""
+        sp = self.arrays.spins
+        k = np.nonzero(sp["rides_on"] >= 0)[0]
+        return np.stack([k, sp["rides_on"][k], sp["contact"][k], sp["side"][k]], axis=1)
+
+    @property
+    def wheel_load(self) -> float:
+        """Static vertical load of one wheel [N]: the weight on the rails over the wheels."""
+        return self.topology.mass * G_STANDARD / (2 * len(self.wheelsets))
+
+    def new_records(self) -> tuple[np.ndarray, ...]:
+        """Zeroed recording arrays of the kernel (contacts, wheels, wheelsets, totals,
+        bodies)."""
+        nws, nb = len(self.topology.wheelsets), len(self.topology.bodies)
+        return (
+            np.zeros((nws, 2, 2, K.NC)),
+            np.zeros((nws, 2, K.NW)),
+            np.zeros((nws, K.NS)),
+            np.zeros(K.NG),
+            np.zeros((nb, K.NB)),
+        )
+
+    def kernel_args(self) -> tuple:
+        """The kernel's arguments after ``(t, y, dydt, *records)``, for a caller that calls
+        :func:`bogiesim.simulation._rhs_kernel.rhs_kernel` directly."""
+        return self._args
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """State derivative at time t [s] (the integrator's right-hand side)."""
         dydt = np.empty_like(y)
-        self._call(t, y, dydt, self._rec)
+        K.rhs_kernel(t, y, dydt, *self._rec, *self._args)
         self.nfev += 1
         self._last_t = t
         self._last_y[:] = y
@@ -160,88 +207,38 @@ class Model:
         """The right-hand side and the contact quantities and criteria of that evaluation."""
         y = np.ascontiguousarray(y, dtype=np.float64)
         dydt = np.empty_like(y)
-        rec = _new_records()
-        self._call(t, y, dydt, rec)
+        rec = self.new_records()
+        K.rhs_kernel(t, y, dydt, *rec, *self._args)
         return Evaluation(float(t), y.copy(), dydt, *rec)
 
     def nominal_state(self) -> np.ndarray:
         """Zero displacements and rates, every spin body rolling at V / r0."""
         y = np.zeros(self.layout.size)
-        y[K.SPIN0 :] = self.speed / self.r0
+        y[self.layout.spin0 :] = self.speed / self.r0
         return y
 
 
-def _new_records() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    return (
-        np.zeros((N_WHEELSETS, 2, 2, K.NC)),
-        np.zeros((N_WHEELSETS, 2, K.NW)),
-        np.zeros((N_WHEELSETS, K.NS)),
-        np.zeros(K.NG),
-    )
-
-
 def _parameter_vector(
-    vehicle: VehicleParameters,
-    design_settings,
     speed: float,
     start_distance: float,
-    r0: float,
     mu: tuple[float, float],
     creep_model: str,
     nx: int,
     ny: int,
 ) -> np.ndarray:
     """The kernel's parameter vector ``par`` (indices ``P_*`` of the kernel module)."""
-    v = vehicle
-    g = G_STANDARD
-    ws, ab, fr = v.wheelset, v.axlebox, v.frame
-    d_p = v.primary.semi_spacing
-    carbody = v.carbody_share_mass
     p = np.zeros(K.NPAR)
     p[K.P_V] = speed
-    p[K.P_G] = g
+    p[K.P_G] = G_STANDARD
     p[K.P_S0] = start_distance
-    p[K.P_MF] = fr.mass
-    p[K.P_IFX], p[K.P_IFY], p[K.P_IFZ] = fr.Ixx, fr.Iyy, fr.Izz
-    p[K.P_ZF] = -fr.cg_height
-    # axleboxes lumped with their wheelset (parallel-axis terms at the primary semi-spacing)
-    p[K.P_MW] = ws.mass + 2 * ab.mass
-    p[K.P_IWX] = ws.Ixx + 2 * (ab.Ixx + ab.mass * d_p**2)
-    p[K.P_IWZ] = ws.Izz + 2 * (ab.Izz + ab.mass * d_p**2)
-    p[K.P_ZW] = -r0
-    p[K.P_XW] = v.semi_wheelbase
-    pr = v.primary
-    p[K.P_KPX], p[K.P_KPY], p[K.P_KPZ] = pr.kx, pr.ky, pr.kz
-    p[K.P_CPX], p[K.P_CPY], p[K.P_CPZ] = pr.cx, pr.cy, pr.cz
-    p[K.P_DP] = d_p
-    p[K.P_ZP] = -pr.height
-    # the primary springs carry the frame and the car-body share at their nominal length
-    p[K.P_PPRE] = (fr.mass + carbody) * g / 4.0
-    se = v.secondary
-    p[K.P_KSX], p[K.P_KSY], p[K.P_KSZ] = se.kx, se.ky, se.kz
-    p[K.P_CSY], p[K.P_CSZ] = se.cy, se.cz
-    p[K.P_DS] = se.semi_spacing
-    p[K.P_ZS] = -se.height
-    p[K.P_KROLL] = se.anti_roll
-    p[K.P_CYD] = se.yaw_damper.damping
-    p[K.P_FBO] = se.yaw_damper.blow_off
-    p[K.P_DYD] = se.yaw_damper.semi_spacing
-    p[K.P_ZYD] = -se.height  # the yaw dampers act at the secondary height
-    p[K.P_MC] = carbody
-    p[K.P_ZC] = -v.carbody.cg_height
-    p[K.P_ZBS] = -se.bump_stop.height
     p[K.P_CONTACT : K.P_CONTACT + NCP] = contact_parameters(
         mu_tread=mu[0], mu_flange=mu[1], creep_model=creep_model, nx=nx, ny=ny
     )
-    p[K.P_BMU] = design_settings.flange_bearing_mu
-    p[K.P_BD] = design_settings.flange_bearing_diameter
-    p[K.P_BDRAG] = design_settings.flange_bearing_drag
-    p[K.P_BSLIP] = design_settings.flange_bearing_slip
     return p
 
 
 def build_model(
-    scenario, *, vehicle: VehicleParameters | None = None, wheel: Profile | None = None
+    scenario, *, vehicle: AnyVehicleParameters | None = None, wheel: Profile | None = None
 ) -> Model:
     """Assemble the :class:`Model` of a validated run scenario (``bogiesim.scenario``).
 
@@ -292,7 +289,7 @@ def build_model(
 def assemble(
     *,
     design: WheelDesign,
-    vehicle: VehicleParameters,
+    vehicle: AnyVehicleParameters,
     track: Track,
     speed: float,
     start_distance: float,
@@ -307,30 +304,34 @@ def assemble(
     design_settings,
     rail_condition: RailCondition | None = None,
 ) -> Model:
-    """Assemble a :class:`Model` from its parts (what :func:`build_model` and tests use)."""
+    """Assemble a :class:`Model` from its parts (what :func:`build_model` and tests use).
+
+    ``design_settings`` is the scenario's ``vehicle`` section (flange ring inertia and
+    bearing)."""
     if not (speed > 0.0 and math.isfinite(speed)):
         raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
     for name, val in zip(("mu_tread", "mu_flange"), mu, strict=True):
         if not (0.0 < val < 2.0):
             raise ValueError(f"{name} must be in (0, 2), got {val!r}")
     r0 = float(wr[0, WR_R0])
-    par = _parameter_vector(
-        vehicle, design_settings, speed, start_distance, r0, mu, creep_model, nx, ny
-    )
-    bump = vehicle.secondary.bump_stop
-    margin = 10.0 + 2 * vehicle.semi_wheelbase
+    topology = expand(vehicle, r0)
+    vs = design_settings
+    bearing = RingBearing(
+        vs.flange_bearing_mu, vs.flange_bearing_diameter, vs.flange_bearing_drag,
+        vs.flange_bearing_slip,
+    )  # fmt: skip
+    arrays = assemble_vehicle(topology, design, vs.flange_ring_inertia, bearing)
+    # the track is sampled beyond both ends by the vehicle's length and 10 m
+    margin = 10.0 + 2 * max(topology.lead, topology.trail)
     return Model(
         design=design,
         vehicle=vehicle,
+        topology=topology,
         track=track,
         speed=speed,
         start_distance=start_distance,
-        par=par,
-        spin_inertia=spin_inertias(
-            design, vehicle.wheelset.Iyy, design_settings.flange_ring_inertia
-        ),
-        spin_of=spin_map(design),
-        rings=ring_table(design),
+        par=_parameter_vector(speed, start_distance, mu, creep_model, nx, ny),
+        arrays=arrays,
         track_table=track.table(margin=margin),
         wheel=wheel,
         rail=rail,
@@ -338,8 +339,6 @@ def assemble(
         htable=hertz_table(),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=np.float64),
-        bs_d=np.asarray(bump.displacement, dtype=np.float64),
-        bs_f=np.asarray(bump.force, dtype=np.float64),
         rail_condition=rail_condition,
     )
 
@@ -364,7 +363,9 @@ def initial_state(model: Model, initial=None, *, start: str = "settled") -> np.n
       free flange ring starts at its tread's spin rate.
 
     On straight level track the two coincide (the centred bogie is the quasi-static
-    equilibrium). Raises :class:`EquilibriumError` if no equilibrium is found.
+    equilibrium). For a vehicle on two bogies the disturbance pairs (leading, trailing
+    wheelset) apply to each bogie and ``frame_lateral`` to both frames. Raises
+    :class:`EquilibriumError` if no equilibrium is found.
     """
     if start not in START_MODES:
         raise ValueError(f"start {start!r} unknown; valid: {', '.join(START_MODES)}")
@@ -373,11 +374,14 @@ def initial_state(model: Model, initial=None, *, start: str = "settled") -> np.n
     if initial is None or not _has_disturbance(initial):
         return y if settled else static_state(model, y)
     lay = model.layout
-    for iw, name in enumerate(("wheelset1", "wheelset2")):
-        y[lay.position(name, "y")] += initial.wheelset_lateral[iw]
-        y[lay.position(name, "yaw")] += initial.wheelset_yaw[iw]
-        y[lay.velocity(name, "y")] += initial.wheelset_lateral_velocity[iw]
-    y[lay.position("frame", "y")] += initial.frame_lateral
+    for iw, name in enumerate(model.wheelsets):
+        j = iw % 2  # the (leading, trailing) pair applies to every bogie
+        y[lay.position(name, "y")] += initial.wheelset_lateral[j]
+        y[lay.position(name, "yaw")] += initial.wheelset_yaw[j]
+        y[lay.velocity(name, "y")] += initial.wheelset_lateral_velocity[j]
+    for name in lay.body_names:
+        if name.startswith("frame"):
+            y[lay.position(name, "y")] += initial.frame_lateral
     return static_state(model, y, free_rings=settled)
 
 
@@ -399,14 +403,14 @@ def static_state(
     Solves for frame x, z, roll, pitch, wheelset x, z, roll and every spin rate with zero
     accelerations, the lateral positions and yaw angles of ``y0`` held, the other rates as
     in ``y0`` (zero while solving). A free flange ring starts at its tread's spin rate, or
-    with ``free_rings`` at its own equilibrium where it touches the rail. The car body's
-    reference height follows the frame while solving (it carries exactly its load at
-    equilibrium) and is stored in the model. Without this the wheelsets would drop onto the
-    rails and ring on the Hertz springs, and a wheel touching in two points (S1002 on UIC60
-    1:40 near the centre) would start with creep. Method: :func:`_equilibrium`. Raises
-    :class:`EquilibriumError` if no equilibrium is found.
+    with ``free_rings`` at its own equilibrium where it touches the rail. A
+    track-following car body takes its carrier's z, roll and pitch while solving (it
+    carries exactly its load at equilibrium); they stay in the model. Without this the
+    wheelsets would drop onto the rails and ring on the Hertz springs, and a wheel touching
+    in two points (S1002 on UIC60 1:40 near the centre) would start with creep. Method:
+    :func:`_equilibrium`. Raises :class:`EquilibriumError` if no equilibrium is found.
     """
-    return _equilibrium(model, y0, _VERTICAL, t, free_rings)
+    return _equilibrium(model, y0, _dofs(model, VERTICAL_DOFS), t, free_rings)
 
 
 def quasi_static_state(model: Model, t: float = 0.0) -> np.ndarray:
@@ -422,7 +426,8 @@ def quasi_static_state(model: Model, t: float = 0.0) -> np.ndarray:
     changing track, of order V d/ds of the curving offsets, start at zero).
     Raises :class:`EquilibriumError` if no equilibrium is found.
     """
-    return _equilibrium(model, model.nominal_state(), _VERTICAL + _LATERAL, t, True)
+    positions = _dofs(model, VERTICAL_DOFS) + _dofs(model, LATERAL_DOFS)
+    return _equilibrium(model, model.nominal_state(), positions, t, True)
 
 
 def equilibrium_residual(
@@ -433,9 +438,11 @@ def equilibrium_residual(
     degree of freedom. ``lateral``: the lateral positions and yaw angles are unknowns
     (:func:`quasi_static_state`) or held (:func:`static_state`); ``free_rings``: a free
     flange ring that touches the rail is an unknown (else it is tied to its tread)."""
-    positions = _VERTICAL + _LATERAL if lateral else _VERTICAL
+    positions = _dofs(model, VERTICAL_DOFS)
+    if lateral:
+        positions += _dofs(model, LATERAL_DOFS)
     y = np.array(y, dtype=float)
-    y[K.NQ : K.SPIN0] = 0.0
+    y[model.layout.nq : model.layout.spin0] = 0.0
     rings = _touching_rings(model, y, t) if free_rings else ()
     u = _Unknowns(model, positions, rings)
     u.tie_rings(y)
@@ -444,7 +451,35 @@ def equilibrium_residual(
     return float(ratio[k]), u.names[k]
 
 
-_REFS = [K.P_ZREF, K.P_RREF, K.P_PREF]
+def _dofs(model: Model, by_kind: dict) -> tuple[int, ...]:
+    """State indices of the degrees of freedom ``by_kind[body kind]`` of every body, in body
+    order (a kind not in ``by_kind``, the track-following one, has none)."""
+    bodies = model.arrays.bodies
+    out = []
+    for b in range(bodies.size):
+        for d in by_kind.get(int(bodies["kind"][b]), ()):
+            q = int(bodies["dof"][b, d])
+            if q >= 0:
+                out.append(q)
+    return tuple(out)
+
+
+def _translations(model: Model) -> frozenset[int]:
+    """State indices of every body's x, y and z."""
+    dof = model.arrays.bodies["dof"]
+    return frozenset(int(q) for q in dof[:, (DOF_X, DOF_Y, DOF_Z)].ravel() if q >= 0)
+
+
+def _follow_carriers(model: Model, y: np.ndarray) -> None:
+    """A track-following body takes its carrier's z, roll and pitch (about the carrier's
+    centre of mass): at equilibrium it carries exactly its load."""
+    bodies, rows = model.arrays.bodies, model.arrays.body_rows
+    for spec in model.topology.bodies:
+        if spec.kind == "track":
+            c = rows[spec.carrier]
+            for d in (DOF_Z, DOF_ROLL, DOF_PITCH):
+                q = bodies["dof"][c, d]
+                bodies["pose"][rows[spec.name], d] = y[q] if q >= 0 else 0.0
 
 
 class _Unknowns:
@@ -453,38 +488,43 @@ class _Unknowns:
 
     def __init__(self, model: Model, positions, free_rings=()):
         pos = np.array(positions, dtype=int)
-        nspin = model.layout.size - K.SPIN0
+        lay = model.layout
+        self.spin0 = lay.spin0
+        nspin = lay.size - lay.spin0
         free = set(int(k) for k in free_rings)
-        self.tied = np.array([r for r in model.rings if int(r[0]) not in free], dtype=int)
-        self.tied = self.tied.reshape(-1, model.rings.shape[1])
+        rings = model.rings
+        self.tied = np.array([r for r in rings if int(r[0]) not in free], dtype=int)
+        self.tied = self.tied.reshape(-1, rings.shape[1])
         tied = set(self.tied[:, 0].tolist())
         spins = np.array([k for k in range(nspin) if k not in tied], dtype=int)
-        self.idx = np.concatenate([pos, K.SPIN0 + spins])
-        self.res = self.idx + np.where(self.idx < K.NQ, K.NQ, 0)
+        self.idx = np.concatenate([pos, lay.spin0 + spins])
+        self.res = self.idx + np.where(self.idx < lay.nq, lay.nq, 0)
         # unknowns scaled to O(1): positions 0.1 mm / 1 mrad, spins 0.01 rad/s
+        translations = _translations(model)
         self.scale = np.array(
-            [1e-4 if i in _TRANSLATIONS else 1e-3 for i in pos] + [1e-2] * spins.size
+            [1e-4 if i in translations else 1e-3 for i in pos] + [1e-2] * spins.size
         )
         # finite-difference steps in scaled units: 1e-6 (0.1 nm, 1 nrad, 1e-8 rad/s); the
         # lateral positions and yaw angles move the contact points, which the search
         # places to 10 nm, so they take 1e-3 (0.1 um, 1 urad), where that noise is ~1 %
-        self.steps = np.array([1e-3 if i in _LATERAL else 1e-6 for i in pos] + [1e-6] * spins.size)
+        lateral = set(_dofs(model, LATERAL_DOFS))
+        self.steps = np.array([1e-3 if i in lateral else 1e-6 for i in pos] + [1e-6] * spins.size)
         self.tolerance = _accepted_residuals(model, self.idx)
         names = model.layout.names()
         self.names = [names[i].replace(".", " ") for i in self.idx]
 
     def tie_rings(self, y: np.ndarray) -> None:
         """Tied free flange rings at their tread's spin rate (in place)."""
-        y[K.SPIN0 + self.tied[:, 0]] = y[K.SPIN0 + self.tied[:, 1]]
+        y[self.spin0 + self.tied[:, 0]] = y[self.spin0 + self.tied[:, 1]]
 
     def residual(self, model: Model, y: np.ndarray, t: float) -> np.ndarray:
         """The accelerations of the unknowns at ``y`` (rings tied, references set). A tied
         ring and its tread spin as one body: the tread's residual is the pair's angular
         acceleration (else a tread off the rail, riding on its ring, would have no torque
         and an undetermined spin)."""
-        model.par[_REFS] = y[[2, 3, 4]]
+        _follow_carriers(model, y)
         d = model.rhs(t, y)
-        ring, tread = K.SPIN0 + self.tied[:, 0], K.SPIN0 + self.tied[:, 1]
+        ring, tread = self.spin0 + self.tied[:, 0], self.spin0 + self.tied[:, 1]
         i_r, i_t = model.spin_inertia[self.tied[:, 0]], model.spin_inertia[self.tied[:, 1]]
         d[tread] = (i_t * d[tread] + i_r * d[ring]) / (i_t + i_r)
         return d[self.res]
@@ -492,15 +532,20 @@ class _Unknowns:
 
 def _accepted_residuals(model: Model, idx: np.ndarray) -> np.ndarray:
     """Accepted residual acceleration of each unknown [m/s^2, rad/s^2]: the force
-    EQUILIBRIUM_TOLERANCE * Q0 (moment: * Q0 r0) over its body's mass or inertia."""
-    p = model.par
-    force = EQUILIBRIUM_TOLERANCE * model.vehicle.axle_load * p[K.P_G] / 2.0
+    EQUILIBRIUM_TOLERANCE * Q0 (moment: * Q0 r0) over its body's mass or inertia, Q0 the
+    static wheel load."""
+    force = EQUILIBRIUM_TOLERANCE * model.wheel_load
     moment = force * model.r0
-    frame = (p[K.P_MF], p[K.P_MF], p[K.P_MF], p[K.P_IFX], p[K.P_IFY], p[K.P_IFZ])
-    wheelset = (p[K.P_MW], p[K.P_MW], p[K.P_MW], p[K.P_IWX], p[K.P_IWZ])
-    inertia = np.concatenate([frame, wheelset, wheelset, model.spin_inertia])
-    where = np.where(idx < K.NQ, idx, idx - K.NQ)
-    load = np.where(np.isin(idx, list(_TRANSLATIONS)), force, moment)
+    bodies, lay = model.arrays.bodies, model.layout
+    inertia = np.empty(lay.size - lay.nq)  # per position, then per spin body
+    for b in range(bodies.size):
+        for d in range(6):
+            q = bodies["dof"][b, d]
+            if q >= 0:
+                inertia[q] = bodies["mass"][b] if d < 3 else bodies["inertia"][b, d - 3]
+    inertia[lay.nq :] = model.spin_inertia
+    where = np.where(idx < lay.nq, idx, idx - lay.nq)
+    load = np.where(np.isin(idx, list(_translations(model))), force, moment)
     return load / inertia[where]
 
 
@@ -555,7 +600,7 @@ def _solve_touching_rings(model: Model, y: np.ndarray, positions, t: float) -> n
     start = y.copy()
     for ring, _tread, iw, side in model.rings:
         if ring in touching:
-            start[K.SPIN0 + ring] = model.speed / ev.contacts[iw, side, 1, K.C_R]
+            start[model.layout.spin0 + ring] = model.speed / ev.contacts[iw, side, 1, K.C_R]
     try:
         return _newton_solve(model, start, _Unknowns(model, positions, touching), t)
     except _NotConverged:
@@ -564,11 +609,12 @@ def _solve_touching_rings(model: Model, y: np.ndarray, positions, t: float) -> n
 
 def _touching_rings(model: Model, y: np.ndarray, t: float) -> np.ndarray:
     """Spin indices of the free flange rings whose flange touches the rail at ``y``."""
-    if model.rings.size == 0:
+    rings = model.rings
+    if rings.size == 0:
         return np.zeros(0, dtype=int)
     ev = model.evaluate(t, y)
-    on = ev.contacts[model.rings[:, 2], model.rings[:, 3], 1, K.C_N] > 0.0
-    return model.rings[on, 0]
+    on = ev.contacts[rings[:, 2], rings[:, 3], 1, K.C_N] > 0.0
+    return rings[on, 0]
 
 
 def _settle(model: Model, start: np.ndarray, positions, t: float) -> np.ndarray:
@@ -578,14 +624,15 @@ def _settle(model: Model, start: np.ndarray, positions, t: float) -> np.ndarray:
     zero) is tried and returned if it converges, or the settled state itself if it is an
     accepted equilibrium. Raises EquilibriumError if the bogie derails on the frozen track
     (SETTLE_LIFT, SETTLE_LATERAL), or after SETTLE_TIME or SETTLE_MAX_STEPS."""
-    held = np.array([i for i in range(K.NQ) if i not in set(positions)], dtype=int)
+    nq, spin0 = model.layout.nq, model.layout.spin0
+    held = np.array([i for i in range(nq) if i not in set(positions)], dtype=int)
     unknowns = _Unknowns(model, positions)
 
     def rhs(_tau, y):
-        model.par[_REFS] = y[[2, 3, 4]]
+        _follow_carriers(model, y)
         d = model.rhs(t, y)
         d[held] = 0.0
-        d[held + K.NQ] = 0.0
+        d[held + nq] = 0.0
         return d
 
     solver = integrate.RK45(rhs, 0.0, start.copy(), SETTLE_TIME, rtol=1e-4, atol=1e-6)
@@ -605,7 +652,7 @@ def _settle(model: Model, start: np.ndarray, positions, t: float) -> np.ndarray:
             continue
         chunk += SETTLE_CHUNK
         y = y.copy()
-        y[K.NQ : K.SPIN0] = 0.0
+        y[nq:spin0] = 0.0
         unknowns.tie_rings(y)
         try:
             return _newton_solve(model, y, unknowns, t)
@@ -627,8 +674,9 @@ def _derailment(model: Model, t: float, y: np.ndarray) -> str:
     lift = model.wheel_lift(t, y)
     if lift.max() > SETTLE_LIFT:
         iw, js = np.unravel_index(np.argmax(lift), lift.shape)
-        return f"wheelset{iw + 1} {('left', 'right')[js]} wheel lifts over {SETTLE_LIFT * 1e3:g} mm"
-    lateral = np.abs(y[[K.WS[0] + 1, K.WS[1] + 1]])
+        side = ("left", "right")[js]
+        return f"{model.wheelsets[iw]} {side} wheel lifts over {SETTLE_LIFT * 1e3:g} mm"
+    lateral = np.abs(y[[model.layout.position(w, "y") for w in model.wheelsets]])
     if lateral.max() > SETTLE_LATERAL:
         return f"a wheelset moves over {SETTLE_LATERAL * 1e3:g} mm laterally"
     return ""
@@ -645,7 +693,7 @@ def _equilibrium_error(model: Model, t: float, why: str, derailed: bool) -> Equi
     )
     if derailed:
         return EquilibriumError(
-            f"no static equilibrium at {where}: the bogie derails there even on the frozen "
+            f"no static equilibrium at {where}: the vehicle derails there even on the frozen "
             f"track ({why}); start on tangent track or lower run.speed_kmh"
         )
     return EquilibriumError(
@@ -656,14 +704,18 @@ def _equilibrium_error(model: Model, t: float, why: str, derailed: bool) -> Equi
 
 
 def _local_tracks(model: Model, t: float) -> list[tuple[float, float, float, float]]:
-    """Per wheelset, the pose of its local track frame in the bogie frame at time t [s]:
-    (lateral offset [m], heading [rad], cant-angle difference [rad], vertical irregularity
-    [m]), by the same formulas as ``bogiesim.simulation._rhs_kernel.rhs_kernel``."""
+    """Per wheelset, the pose of its local track frame in the wheelset's trajectory frame
+    at time t [s]: (lateral offset [m], heading [rad], cant-angle difference [rad], vertical
+    irregularity [m]), by the same formulas as ``bogiesim.simulation._rhs_kernel``
+    (``local_track``; all zero but the irregularities for a wheelset in its own frame)."""
     s = model.par[K.P_S0] + model.speed * t
-    kap0, _dk0, phc0, *_ = track_at(model.track_table, s)
     out = []
-    for x in (model.par[K.P_XW], -model.par[K.P_XW]):
-        kap1, _dk1, phc1, _dp1, lat1, _dl1, vert1, _dv1 = track_at(model.track_table, s + x)
+    for name in model.wheelsets:
+        body = model.topology.body(name)
+        s0 = s + body.frame_x
+        x = body.cg[0]
+        kap0, _dk0, phc0, *_ = track_at(model.track_table, s0)
+        kap1, _dk1, phc1, _dp1, lat1, _dl1, vert1, _dv1 = track_at(model.track_table, s0 + x)
         offset = x * x * (2.0 * kap0 + kap1) / 6.0 + lat1
         out.append((offset, x * (kap0 + kap1) / 2.0, phc1 - phc0, vert1))
     return out
@@ -672,16 +724,20 @@ def _local_tracks(model: Model, t: float) -> list[tuple[float, float, float, flo
 def _rigid_start(model: Model, y0: np.ndarray, positions, t: float) -> np.ndarray:
     """``y0`` with each wheelset at rest on its rails (rigid contact of both wheels at its
     lateral position and yaw in its local track frame, plus a typical Hertz approach of
-    0.1 mm) and the frame at their mean height; all rates zero, spins kept. If the lateral
-    positions are unknowns, the wheelsets start on their local track centrelines."""
+    0.1 mm) and every other body at their mean height; all rates zero, spins kept. If the
+    lateral positions are unknowns, the wheelsets start on their local track centrelines."""
+    lay = model.layout
     y = np.array(y0, dtype=float)
-    y[K.NQ : K.SPIN0] = 0.0
-    solve_lateral = set(_LATERAL) <= set(positions)
-    for iw, (o, local) in enumerate(zip(K.WS, _local_tracks(model, t), strict=True)):
+    y[lay.nq : lay.spin0] = 0.0
+    solve_lateral = set(_dofs(model, LATERAL_DOFS)) <= set(positions)
+    heights = []
+    for name, local in zip(model.wheelsets, _local_tracks(model, t), strict=True):
+        iy, iz = lay.position(name, "y"), lay.position(name, "z")
+        ir, iyaw = lay.position(name, "roll"), lay.position(name, "yaw")
         offset, heading, roll, vert = local
         if solve_lateral:
-            y[o + 1], y[o + 4] = offset, heading
-        y_local, yaw_local = y[o + 1] - offset, y[o + 4] - heading
+            y[iy], y[iyaw] = offset, heading
+        y_local, yaw_local = y[iy] - offset, y[iyaw] - heading
         z, phi, ok = rigid_pose(
             model.wheel, model.rail, model.wr[0], model.wheel, model.rail, model.wr[1],
             y_local, yaw_local, 1e-10, 50,
@@ -689,12 +745,15 @@ def _rigid_start(model: Model, y0: np.ndarray, positions, t: float) -> np.ndarra
         if not ok:
             raise EquilibriumError(
                 f"static equilibrium at run.start_distance_m = {model.start_distance:g} m: "
-                f"wheelset{iw + 1} has no rigid contact position at {y_local * 1e3:g} mm "
+                f"{name} has no rigid contact position at {y_local * 1e3:g} mm "
                 f"lateral and {yaw_local * 1e3:g} mrad yaw to its track; reduce run.initial"
             )
-        y[o + 2] = vert + z + 1e-4
-        y[o + 3] = roll + phi
-    y[2] = 0.5 * (y[K.WS[0] + 2] + y[K.WS[1] + 2])
+        y[iz] = vert + z + 1e-4
+        y[ir] = roll + phi
+        heights.append(y[iz])
+    for name in lay.body_names:
+        if name not in model.wheelsets and "z" in lay.dofs(name):
+            y[lay.position(name, "z")] = float(np.mean(heights))
     return y
 
 
@@ -709,7 +768,7 @@ def _newton_solve(model: Model, y_start: np.ndarray, u: _Unknowns, t: float) -> 
     every residual is within its accepted value (:data:`EQUILIBRIUM_TOLERANCE`).
     """
     y = np.array(y_start, dtype=float)
-    y[K.NQ : K.SPIN0] = 0.0
+    y[model.layout.nq : model.layout.spin0] = 0.0
     origin = y[u.idx].copy()
 
     def residual(x):
@@ -740,12 +799,13 @@ SPIN_PLAUSIBLE = 0.2
 def _implausible_spin(model: Model, y: np.ndarray) -> str:
     """Why the spin rates of ``y`` are not those of rolling wheels ("" if they are)."""
     rolling = model.speed / model.r0
-    spins = y[K.SPIN0 :]
+    spin0 = model.layout.spin0
+    spins = y[spin0:]
     bad = np.abs(spins / rolling - 1.0) > SPIN_PLAUSIBLE
     if not bad.any():
         return ""
     k = int(np.argmax(bad))
-    name = model.layout.names()[K.SPIN0 + k].replace(".", " ")
+    name = model.layout.names()[spin0 + k].replace(".", " ")
     return f"{name} rate {spins[k]:.4g} rad/s is no rolling wheel's (V / r0 = {rolling:.4g})"
 
 

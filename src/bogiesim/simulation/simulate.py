@@ -35,15 +35,7 @@ from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation import criteria
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
 from bogiesim.simulation.results import ResultWriter, standard_channels
-from bogiesim.vehicle.bogie import (
-    N_WHEELSETS,
-    REGIONS,
-    SIDES,
-    axlebox_dofs,
-    body_dofs,
-    spin_parts,
-    wheelset_name,
-)
+from bogiesim.vehicle.bogie import REGIONS, SIDES, spin_parts
 
 METHODS: dict[str, type[integrate.OdeSolver]] = {
     "RK45": integrate.RK45,
@@ -90,11 +82,19 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
 
 
+def result_bodies(model: Model) -> tuple[str, ...]:
+    """The bodies of ``/bodies/<name>/<dof>``: those with degrees of freedom, then the
+    axleboxes (two per wheelset, derived from its motion)."""
+    boxes = tuple(f"axlebox{i + 1}" for i in range(2 * len(model.wheelsets)))
+    return model.layout.body_names + boxes
+
+
 def result_channels(model: Model) -> dict[str, str]:
     """The channels (name -> units) that :func:`sample_channels` fills for this model."""
-    ch = standard_channels(N_WHEELSETS, spin_parts(model.design))
-    for iw in range(N_WHEELSETS):
-        ws = wheelset_name(iw)
+    ch = standard_channels(
+        len(model.wheelsets), spin_parts(model.design), bodies=result_bodies(model)
+    )
+    for ws in model.wheelsets:
         for side in SIDES:
             for region in REGIONS:
                 for q, units in EXTRA_CONTACT_UNITS.items():
@@ -120,15 +120,15 @@ def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, 
         "track/curvature": float(ev.totals[K.G_KAPPA]),
         "track/cant": float(model.track.cant(ev.totals[K.G_S])),
     }
-    bodies = body_dofs(y)
-    bodies.update(axlebox_dofs(y, model.vehicle.primary.semi_spacing))
+    lay = model.layout
+    bodies = lay.body_dofs(y)
+    bodies.update(lay.axlebox_dofs(y, model.topology.axlebox_semi_spacing))
     for body, dofs in bodies.items():
         for dof, val in dofs.items():
             out[f"bodies/{body}/{dof}"] = val
     parts = spin_parts(model.design)
     mu_flange = model.par[K.P_MU_FLANGE]
-    for iw in range(N_WHEELSETS):
-        ws = wheelset_name(iw)
+    for iw, ws in enumerate(model.wheelsets):
         for part in parts:
             out[f"spin/{ws}/{part}"] = float(y[model.layout.spin(iw, part)])
         for js, side in enumerate(SIDES):
@@ -187,7 +187,7 @@ class _LiftWatch:
         lift = ev.wheels[:, :, K.W_LIFT]
         iw, js = np.unravel_index(np.argmax(lift), lift.shape)
         return (
-            f"{wheelset_name(iw)} {SIDES[js]} wheel lifted {lift[iw, js] * 1e3:.3f} mm "
+            f"{self.model.wheelsets[iw]} {SIDES[js]} wheel lifted {lift[iw, js] * 1e3:.3f} mm "
             f"(limit {self.limit * 1e3:g} mm) at t = {ev.t:.6f} s, "
             f"s = {ev.totals[K.G_S]:.3f} m"
         )
@@ -195,8 +195,8 @@ class _LiftWatch:
 
 def end_time(model: Model, requested: float) -> float:
     """The run's end time [s]: ``requested``, shortened so that the leading wheelset stays
-    on the track (its local track frame is a+ ahead of the bogie centre)."""
-    room = model.track.length - model.start_distance - model.vehicle.semi_wheelbase
+    on the track (it is ``model.topology.lead`` ahead of the vehicle reference)."""
+    room = model.track.length - model.start_distance - model.topology.lead
     return max(0.0, min(requested, room / model.speed))
 
 
@@ -266,6 +266,7 @@ def simulate(
     if times[-1] < t_end - 1e-12:
         times = np.append(times, t_end)
     lift = _LiftWatch(model, wheel_lift_stop)
+    lateral = [model.layout.position(w, "y") for w in model.wheelsets]
     status, message = "completed", f"reached t = {t_end:g} s"
     nsteps = 0
     n_samples = 0
@@ -294,7 +295,7 @@ def simulate(
             if not np.all(np.isfinite(y)):
                 status, message = "failed", f"non-finite state at t = {solver.t:.5g} s"
                 break
-            ylat = np.abs(y[[K.WS[0] + 1, K.WS[1] + 1]])
+            ylat = np.abs(y[lateral])
             if ylat.max() > lateral_stop:
                 status, message = (
                     "failed",
@@ -362,7 +363,7 @@ def run_scenario(
         raise ValueError(
             f"run: nothing to simulate (start at {rs.start_distance:g} m on a "
             f"{model.track.length:g} m track with the leading wheelset "
-            f"{model.vehicle.semi_wheelbase:g} m ahead)"
+            f"{model.topology.lead:g} m ahead)"
         )
     y0 = initial_state(model, rs.initial, start=rs.initial.start)
     beta_max = flange_angle_max(model)

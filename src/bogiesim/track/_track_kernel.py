@@ -2,7 +2,9 @@
 
 The table is :class:`bogiesim.track.TrackTable` (a NamedTuple, usable as a numba argument):
 ``s0`` [m] the first grid distance, ``ds`` [m] the spacing, and the arrays ``curvature``
-[1/m], ``cant_angle`` [rad], ``lat_irr`` [m], ``vert_irr`` [m] sampled at ``s0 + i*ds``.
+[1/m], ``cant_angle`` [rad], ``lat_irr`` [m], ``vert_irr`` [m] sampled at ``s0 + i*ds``, and
+the heading ``heading`` [rad] and lateral offset ``offset`` [m] of the centreline there (the
+first and second integrals of the curvature, :func:`heading_at`).
 Signs are those of :mod:`bogiesim.track` (curvature > 0 to the right, cant angle > 0 with
 the left rail higher, lateral irregularity toward +y, vertical toward +z = down).
 """
@@ -52,3 +54,35 @@ def track_at(table, s):
         v0 + w * (v1 - v0),
         (v1 - v0) * inv,
     )
+
+
+@jit
+def heading_at(table, s):
+    """Heading θ [rad] and lateral offset Y [m] of the track centreline at distance ``s`` [m].
+
+    θ(s) = ∫ κ ds and Y(s) = ∫ θ ds, both from the table's first grid point, integrated
+    exactly for the table's curvature (linear between grid points): in the cell
+    ``s_i <= s < s_i+1`` with u = s - s_i and slope k' = (κ_i+1 - κ_i) / ds,
+    θ = θ_i + κ_i u + k' u²/2 and Y = Y_i + θ_i u + κ_i u²/2 + k' u³/6 (``table.heading``
+    and ``table.offset`` hold θ_i and Y_i). Beyond the ends of the table the end curvature
+    is held. Differences of these give the position of one trajectory frame in another to
+    first order in the heading difference (``bogiesim.simulation._rhs_kernel.frame_offset``):
+    Y(s1) - Y(s0) - θ(s0)(s1 - s0) is the centreline's offset at s1 from the tangent at s0.
+    """
+    n = table.curvature.shape[0]
+    x = (s - table.s0) / table.ds
+    if x <= 0.0:
+        i, u = 0, s - table.s0
+        slope = 0.0
+    elif x >= n - 1:
+        i, u = n - 1, s - (table.s0 + (n - 1) * table.ds)
+        slope = 0.0
+    else:
+        i = int(math.floor(x))
+        u = (x - i) * table.ds
+        slope = (table.curvature[i + 1] - table.curvature[i]) / table.ds
+    k = table.curvature[i]
+    th = table.heading[i]
+    heading = th + k * u + 0.5 * slope * u * u
+    offset = table.offset[i] + th * u + 0.5 * k * u * u + slope * u * u * u / 6.0
+    return heading, offset

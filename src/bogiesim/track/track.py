@@ -47,6 +47,22 @@ class TrackTable(NamedTuple):
     cant_angle: np.ndarray
     lat_irr: np.ndarray
     vert_irr: np.ndarray
+    heading: np.ndarray  # [rad] ∫κ ds from s0 (exact for κ linear between grid points)
+    offset: np.ndarray  # [m] ∫θ ds from s0, the centreline's lateral offset (small angles)
+
+
+def centreline_integrals(curvature: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Heading θ_i [rad] and lateral offset Y_i [m] at the grid points of a curvature table
+    ``curvature`` [1/m] with spacing ``ds`` [m], from θ_0 = Y_0 = 0: the exact integrals of
+    the curvature interpolated linearly between grid points, θ' = κ, Y' = θ (the small-angle
+    centreline; :func:`bogiesim.track._track_kernel.heading_at` evaluates them between
+    grid points)."""
+    k = np.asarray(curvature, dtype=float)
+    dth = 0.5 * ds * (k[:-1] + k[1:])
+    heading = np.concatenate(([0.0], np.cumsum(dth)))
+    dy = heading[:-1] * ds + ds * ds * (2.0 * k[:-1] + k[1:]) / 6.0
+    offset = np.concatenate(([0.0], np.cumsum(dy)))
+    return heading, offset
 
 
 def read_irregularity(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -278,11 +294,15 @@ class Track:
             raise ValueError(f"margin must be >= 0, got {margin!r}")
         n = int(np.ceil((self.length + 2 * margin) / ds)) + 1
         s = -margin + ds * np.arange(n)
+        kappa = np.ascontiguousarray(self.curvature(s))
+        heading, offset = centreline_integrals(kappa, ds)
         return TrackTable(
             float(-margin),
             float(ds),
-            np.ascontiguousarray(self.curvature(s)),
+            kappa,
             np.ascontiguousarray(self.cant_angle(s)),
             np.ascontiguousarray(self.lateral_irregularity(s)),
             np.ascontiguousarray(self.vertical_irregularity(s)),
+            heading,
+            offset,
         )

@@ -1,15 +1,17 @@
-"""The bogie: its bodies, state layout, index maps and the wheel designs (docs/dynamics.md).
+"""Wheel designs, spin bodies, the state layout and the axleboxes (docs/dynamics.md).
 
-Bodies (paper Tables 1-2, via :mod:`bogiesim.vehicle.parameters`): the frame with six
-degrees of freedom (x, y, z, roll, pitch, yaw) and two wheelsets with five (x, y, z, roll,
-yaw) plus their spin rates, all relative to the track-following frame. Wheelset 1 leads, at
-x = +a (semi-wheelbase); wheelset 2 trails at x = -a.
+**State layout**: the free degrees of freedom of every body in body order (names and dofs
+from :mod:`bogiesim.vehicle.topology`), then their rates, then the spin rates of every
+wheelset's spin bodies (wheelset 1 first). For the study's single bogie that is the layout
+before issue 11: ``frame: x y z roll pitch yaw`` (0-5), ``wheelset1``, ``wheelset2``:
+``x y z roll yaw`` (6-15), 16 rates, the spins. :meth:`StateLayout.names` names every entry
+(``frame.y``, ``d.wheelset1.yaw`` for a rate, ``spin.wheelset2.axle``).
 
-**Axleboxes** are lumped with their wheelset in translation, roll and yaw (their mass and
-inertias, with the parallel-axis terms at the primary semi-spacing, are added to the
-wheelset), and do not spin. Their degrees of freedom in the result file are derived
-kinematically from the wheelset (:func:`axlebox_dofs`): axlebox 1, 2 are the left, right
-boxes of wheelset 1; 3, 4 those of wheelset 2.
+**Axleboxes** are lumped with their wheelset (the single bogie adds their mass and inertias
+to the wheelset's; the full vehicle's wheelset mass includes them): their only own degree of
+freedom, pitch about the axle, is loaded by no element here. Their degrees of freedom in the
+result file are derived kinematically from the wheelset (:meth:`StateLayout.axlebox_dofs`):
+axleboxes 2i-1, 2i are the left, right boxes of wheelset i.
 
 **Wheel designs** (issue 5), two orthogonal choices:
 
@@ -25,20 +27,18 @@ region on the tread body (:func:`spin_map`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from bogiesim.simulation._rhs_kernel import NQ, SPIN0, WS
+from bogiesim.vehicle.fields import DOFS
 
 WHEELSET_DESIGNS = ("solid", "independent")
 FLANGE_DESIGNS = ("fixed", "free")
-N_WHEELSETS = 2
 SIDES = ("left", "right")
 REGIONS = ("tread", "flange")
-FRAME_DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
-WHEELSET_DOFS = ("x", "y", "z", "roll", "yaw")
-BODY_DOFS = ("x", "y", "z", "roll", "pitch", "yaw")  # the result file's dof names
+BODY_DOFS = DOFS  # the result file's dof names: x, y, z, roll, pitch, yaw
 
 
 @dataclass(frozen=True)
@@ -72,36 +72,30 @@ def spin_parts(design: WheelDesign) -> tuple[str, ...]:
 
 
 def spin_map(design: WheelDesign) -> np.ndarray:
-    """Spin body index of each (wheelset, side, region), int64 ``[2, 2, 2]``.
-
-    Indices count from the first spin rate of the state (``SPIN0``); wheelset 2's bodies
-    follow wheelset 1's.
-    """
+    """Spin part of each (side 0 left / 1 right, region 0 tread / 1 flange) of one wheelset:
+    int64 ``[2, 2]``, indices into :func:`spin_parts`."""
     parts = spin_parts(design)
-    out = np.zeros((N_WHEELSETS, 2, 2), dtype=np.int64)
-    for iw in range(N_WHEELSETS):
-        base = iw * len(parts)
-        for side, name in enumerate(SIDES):
-            tread = "axle" if design.wheelset == "solid" else f"{name}_tread"
-            flange = f"{name}_flange" if design.flange == "free" else tread
-            out[iw, side, 0] = base + parts.index(tread)
-            out[iw, side, 1] = base + parts.index(flange)
+    out = np.zeros((2, 2), dtype=np.int64)
+    for side, name in enumerate(SIDES):
+        tread = "axle" if design.wheelset == "solid" else f"{name}_tread"
+        flange = f"{name}_flange" if design.flange == "free" else tread
+        out[side, 0] = parts.index(tread)
+        out[side, 1] = parts.index(flange)
     return out
 
 
 def ring_table(design: WheelDesign) -> np.ndarray:
-    """Free flange rings as rows (ring index, index of the body it rides on, wheelset, side)."""
+    """Free flange rings of one wheelset as rows (ring part, part it rides on, side)."""
     rows = []
     if design.flange == "free":
         smap = spin_map(design)
-        for iw in range(N_WHEELSETS):
-            for side in range(2):
-                rows.append((smap[iw, side, 1], smap[iw, side, 0], iw, side))
-    return np.array(rows, dtype=np.int64).reshape(-1, 4)
+        rows = [(smap[side, 1], smap[side, 0], side) for side in range(2)]
+    return np.array(rows, dtype=np.int64).reshape(-1, 3)
 
 
 def spin_inertias(design: WheelDesign, wheelset_spin: float, ring: float) -> np.ndarray:
-    """Spin inertia [kg m^2] of each spin body, in the order of :func:`spin_parts`.
+    """Spin inertia [kg m^2] of each spin body of one wheelset, in the order of
+    :func:`spin_parts`.
 
     ``wheelset_spin`` is the whole wheelset's (paper Table 2: 140 kg m^2): a solid axle
     carries all of it, an independent wheel half. A free ring takes ``ring`` out of the wheel
@@ -122,89 +116,126 @@ def spin_inertias(design: WheelDesign, wheelset_spin: float, ring: float) -> np.
                 f"({ring:g} kg m^2) must be smaller than its wheel's"
             )
         out.append(inertia)
-    return np.array(out * N_WHEELSETS, dtype=np.float64)
+    return np.array(out, dtype=np.float64)
 
 
 def wheelset_name(iw: int) -> str:
-    """``wheelset1`` (leading) or ``wheelset2``."""
+    """``wheelset1`` (leading), ``wheelset2``, ..."""
     return f"wheelset{iw + 1}"
 
 
 @dataclass(frozen=True)
 class StateLayout:
-    """Where each degree of freedom lives in the state vector."""
+    """Where each degree of freedom lives in the state vector.
+
+    ``bodies``: (name, free dofs) of every body in state order (bodies without a free dof
+    may be listed: they take no entry); ``wheelsets``: the names of the wheelsets, leading
+    first, whose spin bodies (:func:`spin_parts` of ``design``) follow the rates.
+    """
 
     design: WheelDesign
+    bodies: tuple[tuple[str, tuple[str, ...]], ...]
+    wheelsets: tuple[str, ...]
 
     @property
     def parts(self) -> tuple[str, ...]:
         return spin_parts(self.design)
 
     @property
+    def nq(self) -> int:
+        """Number of positions (and of rates)."""
+        return sum(len(dofs) for _, dofs in self.bodies)
+
+    @property
+    def spin0(self) -> int:
+        """Index of the first spin rate."""
+        return 2 * self.nq
+
+    @property
     def size(self) -> int:
-        """Length of the state vector: 16 positions, 16 rates, the spin rates."""
-        return SPIN0 + N_WHEELSETS * len(self.parts)
+        """Length of the state vector: positions, rates, spin rates."""
+        return self.spin0 + len(self.wheelsets) * len(self.parts)
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        """The bodies with degrees of freedom, in state order."""
+        return tuple(name for name, dofs in self.bodies if dofs)
+
+    def dofs(self, body: str) -> tuple[str, ...]:
+        """The free degrees of freedom of a body."""
+        for name, dofs in self.bodies:
+            if name == body:
+                return dofs
+        raise ValueError(f"body {body!r} unknown; valid: {', '.join(self.body_names)}")
 
     def position(self, body: str, dof: str) -> int:
-        """Index of a position of ``frame`` or ``wheelset1``/``wheelset2``; its rate is +NQ."""
-        if body == "frame":
-            if dof not in FRAME_DOFS:
-                raise ValueError(f"frame dof {dof!r} unknown; valid: {', '.join(FRAME_DOFS)}")
-            return FRAME_DOFS.index(dof)
-        for iw in range(N_WHEELSETS):
-            if body == wheelset_name(iw):
-                if dof not in WHEELSET_DOFS:
+        """Index of a position of a body (``frame``, ``wheelset1``...); its rate is + nq."""
+        i = 0
+        for name, dofs in self.bodies:
+            if name == body:
+                if dof not in dofs:
                     raise ValueError(
-                        f"wheelset dof {dof!r} unknown; valid: {', '.join(WHEELSET_DOFS)}"
+                        f"{body} dof {dof!r} unknown; valid: {', '.join(dofs) or 'none'}"
                     )
-                return WS[iw] + WHEELSET_DOFS.index(dof)
-        raise ValueError(f"body {body!r} unknown; valid: frame, wheelset1, wheelset2")
+                return i + dofs.index(dof)
+            i += len(dofs)
+        raise ValueError(f"body {body!r} unknown; valid: {', '.join(self.body_names)}")
 
     def velocity(self, body: str, dof: str) -> int:
-        return NQ + self.position(body, dof)
+        return self.nq + self.position(body, dof)
 
     def spin(self, iw: int, part: str) -> int:
-        """Index of the spin rate of ``part`` of wheelset ``iw`` (0 or 1)."""
+        """Index of the spin rate of ``part`` of wheelset ``iw`` (0 the leading one)."""
         if part not in self.parts:
             raise ValueError(f"spin part {part!r} unknown; valid: {', '.join(self.parts)}")
-        return SPIN0 + iw * len(self.parts) + self.parts.index(part)
+        if not 0 <= iw < len(self.wheelsets):
+            raise ValueError(f"wheelset index {iw} out of range 0..{len(self.wheelsets) - 1}")
+        return self.spin0 + iw * len(self.parts) + self.parts.index(part)
 
     def names(self) -> list[str]:
         """A name for every entry of the state vector (``frame.y``, ``d.wheelset1.yaw``...)."""
-        pos = [f"frame.{d}" for d in FRAME_DOFS]
-        for iw in range(N_WHEELSETS):
-            pos += [f"{wheelset_name(iw)}.{d}" for d in WHEELSET_DOFS]
-        spins = [f"spin.{wheelset_name(iw)}.{p}" for iw in range(N_WHEELSETS) for p in self.parts]
+        pos = [f"{name}.{d}" for name, dofs in self.bodies for d in dofs]
+        spins = [f"spin.{w}.{p}" for w in self.wheelsets for p in self.parts]
         return pos + [f"d.{n}" for n in pos] + spins
 
+    def body_dofs(self, y: np.ndarray) -> dict[str, dict[str, float]]:
+        """Every body with degrees of freedom: all six of the result file's layout, those
+        that are not free 0 (a wheelset's pitch is its spin)."""
+        out = {}
+        i = 0
+        for name, dofs in self.bodies:
+            if not dofs:
+                continue
+            vals = dict.fromkeys(BODY_DOFS, 0.0)
+            for d in dofs:
+                vals[d] = float(y[i])
+                i += 1
+            out[name] = vals
+        return out
 
-def body_dofs(y: np.ndarray) -> dict[str, dict[str, float]]:
-    """Frame and wheelset dofs of the result file's layout (wheelset pitch is its spin: 0)."""
-    out = {"frame": {d: float(y[i]) for i, d in enumerate(FRAME_DOFS)}}
-    for iw in range(N_WHEELSETS):
-        vals = {d: float(y[WS[iw] + i]) for i, d in enumerate(WHEELSET_DOFS)}
-        vals["pitch"] = 0.0
-        out[wheelset_name(iw)] = vals
-    return out
+    def axlebox_dofs(self, y: np.ndarray, semi_spacing: float) -> dict[str, dict[str, float]]:
+        """Axlebox dofs derived from their wheelset (lumped, not spinning) [m, rad].
+
+        The box centre is on the axle at the lateral semi-spacing ``semi_spacing`` [m]; with
+        small rotations it moves by r + θ × (0, ±d, 0): x - ψ (±d), y, z + φ (±d).
+        """
+        bodies = self.body_dofs(y)
+        out = {}
+        for iw, w in enumerate(self.wheelsets):
+            b = bodies[w]
+            for side in range(2):
+                d = semi_spacing * (-1.0 if side == 0 else 1.0)
+                out[f"axlebox{2 * iw + side + 1}"] = {
+                    "x": b["x"] - b["yaw"] * d,
+                    "y": b["y"],
+                    "z": b["z"] + b["roll"] * d,
+                    "roll": b["roll"],
+                    "pitch": 0.0,
+                    "yaw": b["yaw"],
+                }
+        return out
 
 
-def axlebox_dofs(y: np.ndarray, semi_spacing: float) -> dict[str, dict[str, float]]:
-    """Axlebox dofs derived from the wheelset (lumped, not spinning) [m, rad].
-
-    The box centre is on the axle at the primary semi-spacing ``semi_spacing`` [m]; with
-    small rotations it moves by r + θ × (0, ±d, 0): x - ψ (±d), y, z + φ (±d).
-    """
-    out = {}
-    for iw in range(N_WHEELSETS):
-        x, yy, z, roll, yaw = (float(v) for v in y[WS[iw] : WS[iw] + 5])
-        for side in range(2):
-            d = semi_spacing * (-1.0 if side == 0 else 1.0)
-            out[f"axlebox{2 * iw + side + 1}"] = {
-                "x": x - yaw * d,
-                "y": yy,
-                "z": z + roll * d,
-                "roll": roll,
-                "pitch": 0.0,
-                "yaw": yaw,
-            }
-    return out
+def layout_of(design: WheelDesign, bodies: Sequence, wheelsets: Sequence[str]) -> StateLayout:
+    """The state layout of bodies (objects with ``name`` and ``dofs``) and wheelsets."""
+    return StateLayout(design, tuple((b.name, tuple(b.dofs)) for b in bodies), tuple(wheelsets))

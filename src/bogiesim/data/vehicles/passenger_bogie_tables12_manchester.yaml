@@ -16,6 +16,7 @@
 # profile are scenario settings (`profiles:`), not repeated here.
 
 name: passenger_bogie_tables12_manchester
+topology: single_bogie
 description: >-
   Passenger bogie of the PKS/TKS study (paper Tables 1-2) on the Manchester benchmark
   vehicle 1 suspension (Iwnicki 1998).
