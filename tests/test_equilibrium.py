@@ -141,13 +141,15 @@ def test_start_sweep_other_scenarios(name):
 
 def test_every_shipped_run_scenario_is_swept():
     """The sweeps above cover every run scenario in scenarios/ (a new one must be added);
-    curve_R250_pks_independent is curve_R250 spelled out, swept by the quick test."""
+    curve_R250_pks_independent is curve_R250 spelled out, swept by the quick test; the full
+    vehicle's scenarios are swept in tests/vehicle/test_full_vehicle.py."""
     swept = {
         "curve_R250", "curve_R250_tks_solid", "curve_R250_pks_solid",
         "curve_R250_tks_independent", "straight_disturbance",
     }  # fmt: skip
+    full_vehicle = {"vehicle_curve_R250", "vehicle_straight_irregular"}
     runs = {p.stem for p in SCENARIOS.glob("*.yaml") if load_scenario(p).type == "run"}
-    assert runs == swept | {"curve_R250_pks_independent"}
+    assert runs - full_vehicle == swept | {"curve_R250_pks_independent"}
     same = [
         load_scenario(SCENARIOS / f"{n}.yaml") for n in ("curve_R250", "curve_R250_pks_independent")
     ]

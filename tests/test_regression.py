@@ -3,7 +3,9 @@ side became data-driven (issue 11), within the integrator tolerance.
 
 The references (``tests/data/regression/<scenario>.npz``) were written by
 ``python tools/make_regression_references.py`` with the source tree before the change (its
-commit is in each file's ``meta``). Each holds, every 5th output sample, per wheel Y, Q,
+commit is in each file's ``meta``); those of the full vehicle's scenarios, which did not
+exist before, with the data-driven model that introduced them (they hold later changes to
+it, such as a new integrator, to its results). Each holds, every 5th output sample, per wheel Y, Q,
 Y/Q and the tread and flange friction power, per wheelset the angle of attack, the lateral
 displacement from the local track and the body's lateral DOF, the frame's lateral DOF, the
 total friction power and the running resistance, and the run's summary table.

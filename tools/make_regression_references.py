@@ -69,7 +69,8 @@ SIDES = ("left", "right")
 
 
 #: quantity -> (channel pattern, kind): "wheel" patterns take {ws} and {side},
-#: "wheelset" patterns {ws}, "total" none
+#: "wheelset" patterns {ws}, "frames" {frame} (every bogie frame: ``frame`` of the single
+#: bogie, a 1-D record; ``frame1``, ``frame2`` of a full vehicle), "total" none
 CHANNELS = {
     "Y": ("criteria/{ws}/{side}/Y", "wheel"),
     "Q": ("criteria/{ws}/{side}/Q", "wheel"),
@@ -79,7 +80,7 @@ CHANNELS = {
     "angle_of_attack": ("criteria/{ws}/angle_of_attack", "wheelset"),
     "lateral_displacement": ("criteria/{ws}/lateral_displacement", "wheelset"),
     "body_y": ("bodies/{ws}/y", "wheelset"),
-    "frame_y": ("bodies/frame/y", "total"),
+    "frame_y": ("bodies/{frame}/y", "frames"),
     "friction_power": ("criteria/friction_power", "total"),
     "running_resistance": ("criteria/running_resistance", "total"),
 }
@@ -122,6 +123,9 @@ def read_record(path: Path) -> dict[str, np.ndarray]:
                 full[q] = wheel_array(f, pattern, ws, n)
             elif kind == "wheelset":
                 full[q] = np.array([f[pattern.format(ws=w)][:n] for w in ws]).T
+            elif kind == "frames":
+                frames = sorted(k for k in f["bodies"] if k.startswith("frame"))
+                full[q] = np.squeeze(np.array([f[pattern.format(frame=b)][:n] for b in frames]).T)
             else:
                 full[q] = f[pattern][:n]
             rec[q] = full[q][::STRIDE]

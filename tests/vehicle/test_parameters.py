@@ -84,8 +84,9 @@ def _leaf_lines(text: str):
             yield i, m.group(1), m.group(2), m.group(3) or ""
 
 
-def test_every_value_has_unit_source_and_confidence(vehicle):
-    text = vehicle.source.read_text(encoding="utf-8")
+@pytest.mark.parametrize("name", [DEFAULT_VEHICLE, "manchester_vehicle1"])
+def test_every_value_has_unit_source_and_confidence(name):
+    text = load_vehicle(name).source.read_text(encoding="utf-8")
     unit_suffix = re.compile(r"_(kg|kgm2|m|mm|t|kN_per_m|kNs_per_m|kNm_per_rad|kN|N)$")
     n = 0
     for line, key, value, comment in _leaf_lines(text):
@@ -152,3 +153,72 @@ def test_bad_bump_stop_table(tmp_path, vehicle):
 def test_missing_file_lists_the_shipped_sets():
     with pytest.raises(FileNotFoundError, match=DEFAULT_VEHICLE):
         load_vehicle("no_such_bogie")
+
+
+def test_manchester_vehicle1_values():
+    """The full vehicle's file: Iwnicki (1998) vehicle 1 through the two transcriptions of
+    docs/references.md; its topology expands into seven bodies named as the result layout."""
+    from bogiesim.vehicle.topology import expand
+
+    v = load_vehicle("manchester_vehicle1")
+    assert v.topology == "two_bogie_vehicle"
+    assert (v.bogie_spacing, v.wheelbase) == (pytest.approx(19.0), pytest.approx(2.56))
+    cb, fr, ws = v.carbody, v.frame, v.wheelset
+    assert (cb.mass, cb.Ixx, cb.Iyy, cb.Izz, cb.cg_height) == (32000, 56800, 1.97e6, 1.97e6, 1.8)
+    assert (fr.mass, fr.Ixx, fr.Iyy, fr.Izz) == (2615, 1722, 1476, 3067)
+    assert (ws.mass, ws.Ixx, ws.Iyy, ws.Izz) == (1813, 1120, 112, 1120)
+    assert (v.primary.kx, v.primary.ky, v.primary.kz) == (31391e3, 3884e3, 1220e3)
+    assert (v.secondary.kx, v.secondary.ky, v.secondary.kz) == (160e3, 160e3, 430e3)
+    top = expand(v, 0.46)
+    assert [b.name for b in top.bodies] == [
+        "carbody", "frame1", "frame2", "wheelset1", "wheelset2", "wheelset3", "wheelset4",
+    ]  # fmt: skip
+    # wheelsets leading first at ±9.5 ± 1.28 m, each body in its own trajectory frame
+    assert [top.body(w).x for w in top.wheelsets] == pytest.approx([10.78, 8.22, -8.22, -10.78])
+    assert all(b.cg[0] == 0.0 for b in top.bodies)
+    assert top.mass == pytest.approx(44482.0)
+
+
+EXTRA = """
+extra_elements:
+  - type: spring_damper
+    name: lateral_damper_front
+    between: [carbody, frame1]
+    point_m: [9.5, 0.0, -0.9]
+    C_kNs_per_m: [0, 50, 0]
+"""
+
+
+def test_extra_element_between_named_bodies(tmp_path):
+    """An element a vehicle file adds between named bodies joins the template's: the
+    car body moving laterally at w gets -c w from it (on top of the secondary dampers)."""
+    from bogiesim.vehicle.topology import expand
+
+    text = load_vehicle("manchester_vehicle1").source.read_text(encoding="utf-8")
+    path = tmp_path / "v.yaml"
+    path.write_text(text + EXTRA, encoding="utf-8")
+    v = load_vehicle(path)
+    (extra,) = v.extra_elements
+    assert extra.between == ("carbody", "frame1") and extra.damping == (0.0, 50e3, 0.0)
+    spring = expand(v, 0.46).springs[-1]
+    assert spring.name == "lateral_damper_front" and spring.c == (0.0, 50e3, 0.0)
+
+
+def test_extra_element_naming_an_unknown_body(tmp_path):
+    text = load_vehicle("manchester_vehicle1").source.read_text(encoding="utf-8")
+    path = tmp_path / "v.yaml"
+    path.write_text(text + EXTRA.replace("frame1]", "frame3]"), encoding="utf-8")
+    line = (text + EXTRA).splitlines().index("    between: [carbody, frame1]") + 1
+    with pytest.raises(VehicleParameterError) as info:
+        load_vehicle(path)
+    err = info.value
+    assert err.key == "extra_elements[0].between" and err.line == line
+    assert "no body 'frame3'" in str(err) and "bodies: carbody, frame1, frame2" in str(err)
+
+
+def test_unknown_topology(tmp_path, vehicle):
+    p, line = _variant(tmp_path, vehicle, "topology: single_bogie", "topology: tandem")
+    with pytest.raises(VehicleParameterError) as info:
+        load_vehicle(p)
+    assert info.value.key == "topology" and info.value.line == line
+    assert "single_bogie, two_bogie_vehicle" in str(info.value)

@@ -66,12 +66,17 @@ class ProgressBar:
         self.stream.flush()
 
 
-def summary_table(results, n_wheelsets: int = 2) -> str:
-    """The end-of-run table as text, or why there is none (no sample recorded)."""
+def summary_table(results, n_wheelsets: int | None = None) -> str:
+    """The end-of-run table as text, or why there is none (no sample recorded).
+
+    ``n_wheelsets``: default, every wheelset the file has (2 for a bogie, 4 for a vehicle on
+    two bogies)."""
     from bogiesim.simulation.criteria import summary
 
     if results.time.size == 0:
         return "no summary: the run stopped before its first output sample"
+    if n_wheelsets is None:
+        n_wheelsets = sum(1 for k in results["criteria"] if k.startswith("wheelset"))
     s = summary(results, n_wheelsets)
     lines = [
         f"{'wheel':18s} {'max Y/Q':>8s} {'Nadal margin':>13s} {'flange contact':>15s}",

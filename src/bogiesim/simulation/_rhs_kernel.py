@@ -222,11 +222,14 @@ def frame_offset(fa, fb, V, out):
       about the vertical, which in a's axes is (0, sin φ_a, cos φ_a));
     - their time derivatives at speed V (d/dt = V d/ds, both frames moving).
 
-    First order in the small relative quantities Δθ, φ_b - φ_a, Y/Δs (the leading order in
-    each component, exact in the common cant φ_a); neglected are terms of their second
-    order, e.g. for a 19 m car body at R = 250 m (Δθ = 0.038 rad, Y = 0.18 m) about
-    Y Δθ = 7 mm of lateral offset at the ends of a 9.5 m lever and 1e-3 of the rotations
-    (``tests/vehicle/test_frames.py`` measures the order against the exact plane geometry).
+    Each component to its leading order in the small relative quantities Δθ, φ_b - φ_a, Y,
+    exact in the common cant φ_a and for the tabulated curvature. Against the exact plane
+    geometry of a circle the lateral offset errs by Δs (κΔs)³/24 and the longitudinal by
+    Δs (κΔs)⁴/120: 22 µm and 0.2 µm for the full vehicle's 9.5 m from car body to bogie at
+    R = 250 m (``tests/vehicle/test_frames.py`` measures the orders). Applied to a point, the
+    rotation is first order: a spring-damper takes as its body a the body with the large
+    displacement (the car body, 0.13-0.18 m off its centreline in R = 250 m), whose
+    displacement is not turned.
     """
     ds = fb[T_S] - fa[T_S]
     dth = fb[T_HEADING] - fa[T_HEADING]
@@ -400,18 +403,33 @@ def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
             else:
                 fz += table_force(tables, start, n, dz)
         f0 = springs["preload"][j]
-        fx += f0[0]
-        fy += f0[1]
-        fz += f0[2]
+        px, py, pz = f0[0], f0[1], f0[2]  # the constant part: preload and carried load
         m = springs["carried"][j]
         if m[0] != 0.0 or m[1] != 0.0 or m[2] != 0.0:
-            fy += m[0] * fr[b, T_GY]
-            fz += m[1] * fr[b, T_GZ] + m[2] * fr[b, T_GY]
+            py += m[0] * fr[b, T_GY]
+            pz += m[1] * fr[b, T_GZ] + m[2] * fr[b, T_GY]
+        fx += px
+        fy += py
+        fz += pz
         kr = springs["kr"][j]
         cr = springs["cr"][j]
         mx = -kr[0] * (pos[a, 3] - tbx) - cr[0] * (vel[a, 3] - wbx)
         my = -kr[1] * (pos[a, 4] - tby) - cr[1] * (vel[a, 4] - wby)
         mz = -kr[2] * (pos[a, 5] - tbz) - cr[2] * (vel[a, 5] - wbz)
+        if springs["follows"][j] == 1:
+            # the constant part acts at the point as it turned with each body: its moment
+            # about the turned arm, (θ × arm) × F0, is first order (the elastic part's is
+            # second order); on b the force is -F0, turned by b's own rotation
+            dx, dy, dz = cross(pos[a, 3], pos[a, 4], pos[a, 5], rax, ray, raz)
+            cx, cy, cz = cross(dx, dy, dz, px, py, pz)
+            frc[a, 3] += cx
+            frc[a, 4] += cy
+            frc[a, 5] += cz
+            dx, dy, dz = cross(pos[b, 3], pos[b, 4], pos[b, 5], rbx, rby, rbz)
+            cx, cy, cz = cross(dx, dy, dz, px, py, pz)
+            frc[b, 3] -= cx
+            frc[b, 4] -= cy
+            frc[b, 5] -= cz
         # on a
         cx, cy, cz = cross(rax, ray, raz, fx, fy, fz)
         frc[a, 0] += fx

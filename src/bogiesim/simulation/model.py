@@ -486,11 +486,11 @@ class _Unknowns:
     """The unknowns of one equilibrium solve: state indices, their residual indices (the
     accelerations), scales, finite-difference steps and accepted residuals."""
 
-    def __init__(self, model: Model, positions, free_rings=()):
+    def __init__(self, model: Model, positions, free_rings=(), spins: bool = True):
         pos = np.array(positions, dtype=int)
         lay = model.layout
         self.spin0 = lay.spin0
-        nspin = lay.size - lay.spin0
+        nspin = lay.size - lay.spin0 if spins else 0
         free = set(int(k) for k in free_rings)
         rings = model.rings
         self.tied = np.array([r for r in rings if int(r[0]) not in free], dtype=int)
@@ -579,7 +579,7 @@ def _equilibrium(model: Model, y0: np.ndarray, positions, t: float, free_rings: 
     with a Newton polish every :data:`SETTLE_CHUNK` seconds. With ``free_rings`` a free
     flange ring that touches the rail at the solution is then solved for as well.
     """
-    start = _rigid_start(model, y0, positions, t)
+    start = _suspended_start(model, _rigid_start(model, y0, positions, t), positions, t)
     try:
         y = _newton_solve(model, start, _Unknowns(model, positions), t)
     except _NotConverged:
@@ -587,6 +587,36 @@ def _equilibrium(model: Model, y0: np.ndarray, positions, t: float, free_rings: 
     if free_rings:
         y = _solve_touching_rings(model, y, positions, t)
     return y
+
+
+def _suspended_start(model: Model, y: np.ndarray, positions, t: float) -> np.ndarray:
+    """``y`` with the bodies that rest on no wheelset (a car body on its bogies) where their
+    suspension alone holds them, the bodies below them held (a Newton solve of their
+    positions; linear springs converge at once, the bump stop in a few steps). In a curve a
+    car body's centre lies a versine off the centreline under it (0.14-0.18 m for 19 m
+    between bogies at R = 250 m): from the centreline the full solve would start with the
+    bogies pulled far off their tracks."""
+    topo = model.topology
+    on_wheelsets = {s.b for s in topo.springs if s.a in topo.wheelsets}
+    on_wheelsets |= {s.a for s in topo.springs if s.b in topo.wheelsets}
+    lay = model.layout
+    upper = [b for b in lay.body_names if b not in topo.wheelsets and b not in on_wheelsets]
+    dofs = {lay.position(b, d) for b in upper for d in lay.dofs(b)}
+    sub = [i for i in positions if i in dofs]
+    if not sub:
+        return y
+    u = _Unknowns(model, sub, spins=False)
+    out = np.array(y, dtype=float)
+    origin = out[u.idx].copy()
+
+    def residual(x):
+        out[u.idx] = origin + x * u.scale
+        u.tie_rings(out)
+        return u.residual(model, out, t) * 1e-2
+
+    x = _newton(residual, np.zeros(u.idx.size), u.steps)
+    residual(x)
+    return out
 
 
 def _solve_touching_rings(model: Model, y: np.ndarray, positions, t: float) -> np.ndarray:

@@ -103,6 +103,7 @@ def assemble_vehicle(
         springs["k"][j] = sp.k
         springs["c"][j] = sp.c
         springs["preload"][j] = sp.preload
+        springs["follows"][j] = 1 if sp.follows else 0
         springs["carried"][j] = sp.carried
         springs["kr"][j] = sp.kr
         springs["cr"][j] = sp.cr

@@ -69,6 +69,15 @@ SPRING_FIELDS = (
     Field("c", "f8", (3,), "N s/m", "damping in x, y, z"),
     Field("preload", "f8", (3,), "N", "force on a at zero deflection"),
     Field(
+        "follows",
+        "i8",
+        (),
+        "-",
+        "1: preload and carried load act at the attachment point as it turns with each body "
+        "(their moment is the gravitational stiffness of a body on preloaded springs); 0: at "
+        "the nominal point",
+    ),
+    Field(
         "carried",
         "f8",
         (3,),

@@ -87,6 +87,7 @@ class SpringSpec:
     carried: Vec3 = (0.0, 0.0, 0.0)
     kr: Vec3 = (0.0, 0.0, 0.0)
     cr: Vec3 = (0.0, 0.0, 0.0)
+    follows: bool = False
     law: str = "linear"
     blow_off: float = 0.0
     table_axis: int = 1
@@ -145,17 +146,27 @@ def _extra(e: ExtraElement) -> SpringSpec:
     )  # fmt: skip
 
 
-def _primary(name: str, ws: str, frame: str, x: float, side: str, v, load: float) -> SpringSpec:
+def _primary(
+    name: str, ws: str, frame: str, x: float, side: str, v, load: float, follows: bool
+) -> SpringSpec:
     """One axlebox's primary spring-damper (wheelset - frame), preloaded with ``load`` [N]."""
     p = v.primary
     return SpringSpec(
         name=name, a=ws, b=frame, point=(x, SIDE_SIGN[side] * p.semi_spacing, -p.height),
-        k=(p.kx, p.ky, p.kz), c=(p.cx, p.cy, p.cz), preload=(0.0, 0.0, load),
+        k=(p.kx, p.ky, p.kz), c=(p.cx, p.cy, p.cz), preload=(0.0, 0.0, load), follows=follows,
     )  # fmt: skip
 
 
 def _secondary(
-    prefix: str, a: str, b: str, x: float, v, preload_z: float, carried_mass: float, zc: float
+    prefix: str,
+    a: str,
+    b: str,
+    x: float,
+    v,
+    preload_z: float,
+    carried_mass: float,
+    zc: float,
+    follows: bool,
 ) -> list[SpringSpec]:
     """The secondary suspension of one bogie between ``a`` and ``b`` (both directions of
     force follow a): two springs with lateral and vertical dampers, two yaw dampers with
@@ -177,7 +188,7 @@ def _secondary(
             SpringSpec(
                 name=f"{prefix}secondary_{side}", a=a, b=b, point=(x, sg * ds, zs),
                 k=(se.kx, se.ky, se.kz), c=(0.0, se.cy, se.cz), preload=(0.0, 0.0, preload_z),
-                carried=carried if carried_mass else (0.0, 0.0, 0.0),
+                carried=carried if carried_mass else (0.0, 0.0, 0.0), follows=follows,
             )
         )  # fmt: skip
         yd = se.yaw_damper
@@ -235,12 +246,15 @@ def single_bogie(v: VehicleParameters, r0: float) -> VehicleTopology:
     carbody = BodySpec("carbody", "track", share, (0.0, 0.0, 0.0), 0.0, (0.0, 0.0, zf), (),
                        carrier="frame")  # fmt: skip
     load = (fr.mass + share) * G_STANDARD / 4.0
+    # preloads at the nominal points, as before (their moment on the turned frame, the
+    # gravitational roll stiffness of frame and car-body share over the primary springs,
+    # 4 P (z_p - z_f) = 33 kN m/rad, is 0.7 % of its primary roll stiffness, 4.9 MN m/rad)
     springs = [
-        _primary(f"primary_{w.name}_{side}", w.name, "frame", w.x, side, v, load)
+        _primary(f"primary_{w.name}_{side}", w.name, "frame", w.x, side, v, load, False)
         for w in wheelsets
         for side in SIDE_SIGN
     ]
-    springs += _secondary("", "frame", "carbody", 0.0, v, 0.0, share, -v.carbody.cg_height)
+    springs += _secondary("", "frame", "carbody", 0.0, v, 0.0, share, -v.carbody.cg_height, False)
     springs.append(_anti_roll("anti_roll_bar", "frame", "carbody", (0.0, 0.0, zf), v))
     springs += [_extra(e) for e in v.extra_elements]
     return VehicleTopology(
@@ -257,6 +271,10 @@ def two_bogie_vehicle(v: TwoBogieVehicleParameters, r0: float) -> VehicleTopolog
     the vehicle reference, the frames at ±L (half the bogie spacing), the wheelsets at ±L ±
     a. The car body has five degrees of freedom: longitudinally it moves with its frame
     (:data:`CARBODY_DOFS`), the bogies follow it through the secondary suspension. The
+    preloads act at the attachment points as they turn with the bodies (``follows``): the
+    car body, its centre of mass h = 0.97 m over the secondary springs, then has the
+    gravitational roll stiffness -m g h = -305 kN m/rad (8 % of the springs' and bars'),
+    which its sway modes feel. The
     wheelset mass includes the axleboxes (their own degree of freedom, pitch about the axle,
     is loaded by no element). Secondary elements act between the car body (their first body)
     and a frame, primary ones between a wheelset and its frame; springs are preloaded so
@@ -278,13 +296,13 @@ def two_bogie_vehicle(v: TwoBogieVehicleParameters, r0: float) -> VehicleTopolog
             wheelsets.append(w)
             springs += [
                 _primary(f"primary_{w.name}_{side}", w.name, frame.name, xw, side, v,
-                         primary_load)
+                         primary_load, True)
                 for side in SIDE_SIGN
             ]  # fmt: skip
     for frame in frames:
         springs += _secondary(
             f"{frame.name}_", "carbody", frame.name, frame.frame_x, v,
-            -cb.mass * G_STANDARD / 4.0, 0.0, 0.0,
+            -cb.mass * G_STANDARD / 4.0, 0.0, 0.0, True,
         )  # fmt: skip
         springs.append(
             _anti_roll(f"{frame.name}_anti_roll_bar", "carbody", frame.name,
