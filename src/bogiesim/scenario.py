@@ -344,9 +344,16 @@ TrackSection = TangentSection | TransitionSection | CurveSection
 TRACK_SECTIONS = {"tangent": TangentSection, "transition": TransitionSection, "curve": CurveSection}
 
 
+def _spectrum_names() -> tuple[str, ...]:
+    from bogiesim.track.irregularity import SPECTRA
+
+    return tuple(SPECTRA)
+
+
 @dataclass(frozen=True)
 class IrregularitySettings:
-    """Optional track irregularities, each a two-column file (distance, value)."""
+    """Optional track irregularities: two-column files (distance, value), or a random
+    realisation of a published spectrum (``bogiesim.track.irregularity``)."""
 
     lateral: Path | None = param(
         None,
@@ -358,7 +365,28 @@ class IrregularitySettings:
         data_kind="path",
         doc="vertical level (+z, downward) file; columns distance_m and value_m or value_mm",
     )
+    spectrum: str | None = param(
+        None,
+        choices=_spectrum_names(),
+        doc="lateral and vertical irregularities drawn from this published PSD (ERRI B176 "
+        "low/high level, FRA classes 1-6, docs/dynamics.md); null: none (or the files)",
+    )
+    seed: int = param(1, min=0, max=2**31 - 1, doc="seed of the spectrum's random realisation")
+    wavelength_min: float = param(
+        3.0, key="wavelength_min_m", unit="m", positive=True, max=1000.0,
+        doc="shortest wavelength of the spectrum's realisation",
+    )  # fmt: skip
+    wavelength_max: float = param(
+        70.0, key="wavelength_max_m", unit="m", positive=True, max=1000.0,
+        doc="longest wavelength of the spectrum's realisation (3-70 m: EN 13848-1 D1 and D2)",
+    )  # fmt: skip
     scale: float = param(1.0, unit="-", min=0.0, max=10.0, doc="factor on both irregularities")
+
+    def _check(self, fail) -> None:
+        if self.spectrum is not None and (self.lateral or self.vertical):
+            fail("spectrum", "give irregularity files or a spectrum, not both")
+        if not self.wavelength_min < self.wavelength_max:
+            fail("wavelength_min_m", "must be less than wavelength_max_m")
 
 
 # --------------------------------------------------------------------------- run settings

@@ -299,6 +299,18 @@ class ResultWriter:
         self._file.attrs["message"] = str(message)
         self._file.flush()
 
+    def write_static(self, name: str, values, units: str) -> None:
+        """Write a dataset that is not a channel over time (e.g. the track's irregularity
+        over distance), marked ``static``: it keeps its own length when the file is read."""
+        self._check_open()
+        _check_channel_name(name)
+        if name in self._index:
+            raise ValueError(f"static dataset {name!r} is also a channel")
+        ds = self._file.create_dataset(name, data=np.asarray(values, dtype="f8"))
+        ds.attrs["units"] = str(units)
+        ds.attrs["static"] = 1
+        self._file.flush()
+
     def set_solver_statistics(self, stats: Mapping[str, Any]) -> None:
         """Store solver statistics (``nfev``, ``method``, ...) as root attributes
         ``solver_<name>``."""
@@ -427,6 +439,7 @@ def load_results(path: str | Path) -> Results:
     if not path.is_file():
         raise FileNotFoundError(f"result file {path} not found")
     arrays: dict[str, np.ndarray] = {}
+    static: dict[str, np.ndarray] = {}  # not channels over time: kept at their own length
     units: dict[str, str] = {}
     try:
         with h5py.File(path, "r") as f:
@@ -434,7 +447,7 @@ def load_results(path: str | Path) -> Results:
 
             def visit(name: str, obj) -> None:
                 if isinstance(obj, h5py.Dataset):
-                    arrays[name] = obj[()]
+                    (static if obj.attrs.get("static", 0) else arrays)[name] = obj[()]
                     units[name] = _decode(obj.attrs.get("units", ""))
 
             f.visititems(visit)
@@ -445,12 +458,12 @@ def load_results(path: str | Path) -> Results:
     _rename_old_channels(arrays, units, int(attrs.get("layout_version", 1)))
     n = min(a.shape[0] for a in arrays.values())
     data: dict = {}
-    for name, a in arrays.items():
+    for name, a in [*((k, v[:n]) for k, v in arrays.items()), *static.items()]:
         node = data
         parts = name.split("/")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
-        node[parts[-1]] = a[:n]
+        node[parts[-1]] = a
     return Results(data, units, attrs, path)
 
 

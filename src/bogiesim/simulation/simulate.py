@@ -105,6 +105,20 @@ def result_channels(model: Model) -> dict[str, str]:
     return ch
 
 
+def write_irregularities(writer: ResultWriter, track) -> None:
+    """The track's irregularities as the run used them (a spectrum's realisation or the
+    files, times their scale) into ``/track/irregularity/<lateral|vertical>/{distance,
+    value}`` [m], static datasets over distance."""
+    for direction in ("lateral", "vertical"):
+        data = track.irregularity_data(direction)
+        if data is None:
+            continue
+        distance, value = data
+        base = f"track/irregularity/{direction}"
+        writer.write_static(f"{base}/distance", distance, "m")
+        writer.write_static(f"{base}/value", track.irregularity_scale * np.asarray(value), "m")
+
+
 def flange_angle_max(model: Model) -> float:
     """Largest flange angle of the wheel's flange face [rad] (S1002: 70 deg), used for
     Nadal's limit while the flange is not in contact."""
@@ -373,6 +387,7 @@ def run_scenario(
         "bogiesim_version": __version__,
     }
     with ResultWriter(output, scenario.to_yaml(), result_channels(model), attrs=attrs) as w:
+        write_irregularities(w, model.track)
         result = simulate(
             model,
             y0,

@@ -30,11 +30,14 @@ import numpy as np
 
 from bogiesim.scenario import CurveSection, RunScenario, TangentSection, TransitionSection
 from bogiesim.textfiles import read_text
+from bogiesim.track.irregularity import track_irregularities
 
 #: distance between the rail centres for standard gauge [m] (EN 13803, cant reference)
 RAIL_CENTRE_DISTANCE = 1.5
 #: standard gravity [m/s^2]
 G_STANDARD = 9.80665
+#: a spectrum's realisation extends this far beyond both ends of the track [m]
+SPECTRUM_MARGIN = 50.0
 
 
 class TrackTable(NamedTuple):
@@ -193,13 +196,21 @@ class Track:
 
     @classmethod
     def from_scenario(cls, scenario: RunScenario) -> Track:
-        """Track of a ``run`` scenario, with its irregularity files."""
+        """Track of a ``run`` scenario, with its irregularity files or the realisation of its
+        spectrum (:func:`bogiesim.track.irregularity.track_irregularities`, on a 5 cm grid
+        from 50 m before the track to 50 m after it, where a vehicle's wheelsets may be)."""
         irr = scenario.irregularities
+        lateral = read_irregularity(irr.lateral) if irr.lateral else None
+        vertical = read_irregularity(irr.vertical) if irr.vertical else None
+        if irr.spectrum is not None:
+            length = sum(s.length for s in scenario.track)
+            drawn = track_irregularities(
+                irr.spectrum, irr.seed, (irr.wavelength_min, irr.wavelength_max),
+                -SPECTRUM_MARGIN, length + SPECTRUM_MARGIN,
+            )  # fmt: skip
+            lateral, vertical = drawn["lateral"], drawn["vertical"]
         return cls.from_sections(
-            scenario.track,
-            lateral=read_irregularity(irr.lateral) if irr.lateral else None,
-            vertical=read_irregularity(irr.vertical) if irr.vertical else None,
-            irregularity_scale=irr.scale,
+            scenario.track, lateral=lateral, vertical=vertical, irregularity_scale=irr.scale
         )
 
     # ------------------------------------------------------------------ geometry
@@ -259,6 +270,16 @@ class Track:
         """
         phi = self.cant_angle(s)
         return speed**2 * self.curvature(s) * np.cos(phi) - G_STANDARD * np.sin(phi)
+
+    @property
+    def irregularity_scale(self) -> float:
+        """The factor on both irregularities [-]."""
+        return self._irr_scale
+
+    def irregularity_data(self, direction: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """The irregularity as given (distance [m], value [m], before the scale), of
+        ``direction`` lateral | vertical, or None."""
+        return self._lateral if direction == "lateral" else self._vertical
 
     def lateral_irregularity(self, s) -> np.ndarray:
         """Lateral displacement of the track centreline toward +y [m] (0 without a file and
