@@ -229,7 +229,7 @@ def test_lateral_force_signs_in_a_right_curve(tmp_path):
     path = tmp_path / "curve.h5"
     assert run_scenario(sc, path).status == "completed"
     res = load_results(path)
-    assert res.attrs["layout_version"] == 2
+    assert res.attrs["layout_version"] == 3
     assert "criteria/wheelset1/guiding_force" not in res
     flange = res["contacts/wheelset1/left/flange/normal_force"]
     assert np.all(flange > 10e3)  # the leading outer wheel is in flange contact

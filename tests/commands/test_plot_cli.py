@@ -17,7 +17,7 @@ import pytest
 
 from bogiesim.cli import main
 from bogiesim.plots import results as plots
-from bogiesim.plots.results import STANDARD_FIGURES, speed_kmh, wheelsets
+from bogiesim.plots.results import CARBODY_FIGURES, STANDARD_FIGURES, speed_kmh, wheelsets
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation.results import ResultWriter, load_results, standard_channels
 from bogiesim.track import Track
@@ -102,6 +102,9 @@ def test_plot_writes_every_standard_figure(synthetic, tmp_path):
     status, out, err = _run(["plot", str(synthetic[0]), "--out", str(tmp_path)])
     assert status == 0, err
     for name in STANDARD_FIGURES:
+        if name in CARBODY_FIGURES:  # a single bogie's file: no car body of its own
+            assert not (tmp_path / f"{name}.png").exists()
+            continue
         png = tmp_path / f"{name}.png"
         assert png.read_bytes()[:8] == PNG_SIGNATURE, name
         assert png.stat().st_size > 10_000  # a drawn figure, not an empty canvas

@@ -361,3 +361,104 @@ def test_start_sweep_vehicle_curve_r250():
             kappa, phi = float(model.track.curvature(s_b)), float(model.track.cant_angle(s_b))
             normal += b.mass * (G_STANDARD * math.cos(phi) + V * V * kappa * math.sin(phi))
         assert Q.sum() == pytest.approx(normal, rel=2e-3)
+
+
+def test_ride_accelerations_in_a_steady_curve(tmp_path):
+    """Steady curving: the car body at rest in its frame reads the specific force
+    (0, -g_y, -g_z) of its frame (g_y = -a_u, the uncompensated acceleration), turned into
+    its rolled axes: lateral a_u - φ g_z (its outward roll φ < 0 adds to it), vertical
+    g - g_z + φ g_y; the same over both bogies (no angular acceleration)."""
+    from bogiesim.simulation.results import load_results
+    from bogiesim.simulation.simulate import run_scenario
+
+    sc = dataclasses.replace(
+        scenario(CURVE, speed_kmh=70.0, start=60.0),
+    )
+    sc = dataclasses.replace(sc, run=dataclasses.replace(sc.run, duration=0.1))
+    path = tmp_path / "ride.h5"
+    assert run_scenario(sc, path).status == "completed"
+    res = load_results(path)
+    V, kappa, phi, g = 70 / 3.6, 1 / 250.0, math.asin(0.110 / 1.5), G_STANDARD
+    gy = g * math.sin(phi) - V * V * kappa * math.cos(phi)
+    gz = g * math.cos(phi) + V * V * kappa * math.sin(phi)
+    roll = res["bodies/carbody/roll"][-1]
+    assert roll < -5e-3  # rolled outward (to the left, the outer rail)
+    for point in ("centre", "bogie1", "bogie2"):
+        lat, ver = (
+            res[f"ride/carbody/{point}/lateral"][-1],
+            res[f"ride/carbody/{point}/vertical"][-1],
+        )
+        # the state is the settled one: its residual accelerations are 1e-4 of a wheel load
+        # over the car body's mass (2e-4 m/s^2)
+        assert lat == pytest.approx(-gy - roll * gz, abs=1e-3)
+        assert ver == pytest.approx(g - gz + roll * gy, abs=1e-3)
+    assert res.units("ride/carbody/centre/lateral") == "m/s^2"
+
+
+def test_ride_acceleration_is_the_car_body_motion(tmp_path):
+    """On straight irregular track the recorded lateral ride acceleration at the car body's
+    centre is its lateral acceleration less the gravity its roll turns into the lateral
+    axis, y_dd - g phi (a roll phi > 0 tilts the body's y axis down: an accelerometer at
+    rest reads -g phi): against the second central difference of the recorded y (5 ms
+    samples; 8e-5 m/s^2 from the in-memory states: 2e-4 m/s^2 of the 0.04 m/s^2 reached in
+    0.6 s of running)."""
+    from pathlib import Path
+
+    from bogiesim.scenario import load_scenario
+    from bogiesim.simulation.results import load_results
+    from bogiesim.simulation.simulate import run_scenario
+
+    base = load_scenario(
+        Path(__file__).resolve().parents[2] / "scenarios" / "vehicle_straight_irregular.yaml"
+    )
+    sc = dataclasses.replace(base, run=dataclasses.replace(base.run, distance=None, duration=0.6))
+    path = tmp_path / "irregular.h5"
+    assert run_scenario(sc, path).status == "completed"
+    res = load_results(path)
+    t, y, roll = res.time, res["bodies/carbody/y"], res["bodies/carbody/roll"]
+    dt = t[1] - t[0]
+    acc = (y[2:] - 2 * y[1:-1] + y[:-2]) / dt**2
+    ride = res["ride/carbody/centre/lateral"][1:-1]
+    expected = acc - G_STANDARD * roll[1:-1]
+    assert np.max(np.abs(ride)) > 5e-3  # the irregularities move the car body
+    np.testing.assert_allclose(ride, expected, atol=2e-4)
+
+
+def test_result_file_plot_and_compare_of_both_kinds(tmp_path):
+    """A full vehicle's result file has every body (car body, two frames, four wheelsets,
+    eight axleboxes), the per-wheel criteria of all four wheelsets and the ride channels;
+    `plot` draws its figures (ride and bodies included) and `compare` overlays it with a
+    single bogie's file."""
+    from bogiesim.plots.results import compare_figures, standard_figures
+    from bogiesim.simulation.results import load_results
+    from bogiesim.simulation.simulate import run_scenario
+
+    vehicle = dataclasses.replace(
+        scenario(), run=dataclasses.replace(scenario().run, duration=0.02)
+    )
+    single = scenario_from_text(
+        "type: run\ntrack: [{type: tangent, length_m: 60}]\n"
+        "run: {duration_s: 0.02, start_distance_m: 20}\n"
+    )
+    files = []
+    for name, sc in (("vehicle", vehicle), ("single", single)):
+        assert run_scenario(sc, tmp_path / f"{name}.h5").status == "completed"
+        files.append(load_results(tmp_path / f"{name}.h5"))
+    res = files[0]
+    assert set(res["bodies"]) == {
+        "carbody", "frame1", "frame2", *(f"wheelset{i}" for i in range(1, 5)),
+        *(f"axlebox{i}" for i in range(1, 9)),
+    }  # fmt: skip
+    assert res.attrs["layout_version"] == 3
+    for i in range(1, 5):
+        assert (
+            f"criteria/wheelset{i}/left/Y_Q" in res
+            and f"criteria/wheelset{i}/track_shift_force" in res
+        )
+    assert set(res["ride"]["carbody"]) == {"centre", "bogie1", "bogie2"}
+    assert "ride" not in files[1] and set(files[1]["bodies"]) >= {"frame", "wheelset1", "wheelset2"}
+    names = {p.name for p in standard_figures(res, tmp_path / "plots")}
+    assert {"ride.png", "bodies.png", "wheel_forces.png", "y_q.png"} <= names
+    assert "ride.png" not in {p.name for p in standard_figures(files[1], tmp_path / "plots1")}
+    names = {p.name for p in compare_figures(files, ["vehicle", "bogie"], tmp_path / "cmp")}
+    assert {"compare_lateral.png", "compare_ride.png"} <= names

@@ -270,6 +270,49 @@ def plot_contact_profiles(res: Results, path: Path) -> Path | None:
     return _finish(fig, path, f"Contact points on the profiles: {_label(res)}", shaded=False)
 
 
+def ride_points(res: Results) -> list[str]:
+    """The car body's ride points in the file (``centre``, ``bogie1``, ``bogie2``), or none."""
+    if "ride" not in res or "carbody" not in res["ride"]:
+        return []
+    return list(res["ride"]["carbody"])
+
+
+def plot_ride(res: Results, path: Path) -> Path | None:
+    """The car body's lateral and vertical accelerations [m/s²] at its centre and above each
+    bogie (a file of a vehicle on two bogies; none for the single bogie)."""
+    points = ride_points(res)
+    if not points:
+        return None
+    s = res.distance
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i, point in enumerate(points):
+        for ax, direction in zip(axes, ("lateral", "vertical"), strict=True):
+            ax.plot(s, res[f"ride/carbody/{point}/{direction}"], color=f"C{i}", label=point)
+    axes[0].set_ylabel("lateral [m/s²]\n(car-body axes, + right)")
+    axes[1].set_ylabel("vertical [m/s²]\n(less 1 g, + down)")
+    axes[1].set_xlabel("distance along the track [m]")
+    _decorate(axes, res)
+    return _finish(fig, path, f"Car-body accelerations (ride): {_label(res)}")
+
+
+def plot_bodies(res: Results, path: Path) -> Path | None:
+    """Lateral displacement [mm] and roll [mrad] of the car body and the bogie frames,
+    relative to each body's own track-following frame (a vehicle on two bogies)."""
+    bodies = [b for b in ("carbody", "frame1", "frame2") if f"bodies/{b}/y" in res]
+    if "carbody" not in bodies:
+        return None
+    s = res.distance
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i, b in enumerate(bodies):
+        axes[0].plot(s, 1e3 * res[f"bodies/{b}/y"], color=f"C{i}", label=b)
+        axes[1].plot(s, 1e3 * res[f"bodies/{b}/roll"], color=f"C{i}", label=b)
+    axes[0].set_ylabel("lateral y [mm]\n(from its own track frame,\n+ right)")
+    axes[1].set_ylabel("roll [mrad]\n(+ right side down)")
+    axes[1].set_xlabel("distance along the track [m]")
+    _decorate(axes, res)
+    return _finish(fig, path, f"Car body and bogie frames: {_label(res)}")
+
+
 STANDARD_FIGURES = {
     "track": plot_track,
     "lateral": plot_lateral,
@@ -277,7 +320,11 @@ STANDARD_FIGURES = {
     "y_q": plot_y_q,
     "contact_positions": plot_contact_positions,
     "contact_profiles": plot_contact_profiles,
+    "bodies": plot_bodies,
+    "ride": plot_ride,
 }
+#: the figures only a file of a vehicle with a car body of its own has
+CARBODY_FIGURES = ("bodies", "ride")
 
 
 def standard_figures(res: Results, out_dir: str | Path) -> list[Path]:
@@ -364,6 +411,14 @@ def compare_figures(
                 for side in SIDES
             ],
             "Friction power in the flange contacts",
+        ),
+        "compare_ride": (
+            [
+                (f"ride/carbody/{point}/{d}", f"{point} {d} [m/s²]", 1.0)
+                for point in sorted({p for r in runs for p in ride_points(r)})
+                for d in ("lateral", "vertical")
+            ],
+            "Car-body accelerations (ride)",
         ),
     }
     for name, (panels, title) in groups.items():

@@ -18,7 +18,13 @@ Layout (issue 5; more channels may be added, these names are stable):
   track axes, + toward +y: the right rail), ``/criteria/running_resistance``.
 
 Layout versions: 2 renamed ``guiding_force`` (layout 1) to ``track_shift_force`` (the same
-numbers); :func:`load_results` reads layout-1 files under the new names.
+numbers); :func:`load_results` reads layout-1 files under the new names. 3 (issue 11) added
+the bodies of a vehicle on two bogies (``carbody``, ``frame1``, ``frame2``, ``wheelset1`` ...
+``wheelset4``, ``axlebox1`` ... ``axlebox8``), the car body's ride accelerations
+``/ride/carbody/<point>/<lateral|vertical>`` and **static datasets**: not channels over time
+but tables of their own length (``/track/irregularity/<lateral|vertical>/{distance,
+value}``), marked with the attribute ``static = 1``; a reader must not cut them to the
+length of ``/time``.
 
 Every dataset has a ``units`` attribute. Root attributes: ``scenario`` (the resolved scenario
 YAML), ``bogiesim_version``, ``layout_version``, ``status`` (``running`` while the run goes,
@@ -53,7 +59,7 @@ import yaml
 from bogiesim import __version__
 
 STATUSES = ("running", "completed", "derailed", "interrupted", "failed")
-LAYOUT_VERSION = 2
+LAYOUT_VERSION = 3
 PARTIAL_SUFFIX = ".partial"
 
 BODIES = ("frame", "wheelset1", "wheelset2", "axlebox1", "axlebox2", "axlebox3", "axlebox4")

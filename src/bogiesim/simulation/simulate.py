@@ -36,6 +36,7 @@ from bogiesim.simulation import criteria
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
 from bogiesim.simulation.results import ResultWriter, standard_channels
 from bogiesim.vehicle.bogie import REGIONS, SIDES, spin_parts
+from bogiesim.vehicle.parameters import G_STANDARD
 
 METHODS: dict[str, type[integrate.OdeSolver]] = {
     "RK45": integrate.RK45,
@@ -102,7 +103,57 @@ def result_channels(model: Model) -> dict[str, str]:
         ch[f"criteria/{ws}/lateral_displacement"] = "m"
     ch["criteria/friction_power"] = "W"
     ch["criteria/tgamma"] = "N"
+    for point in ride_points(model):
+        for direction in RIDE_DIRECTIONS:
+            ch[f"ride/carbody/{point}/{direction}"] = "m/s^2"
     return ch
+
+
+#: the car body's accelerations recorded for ride: lateral (+y) and vertical (+z, down)
+RIDE_DIRECTIONS = ("lateral", "vertical")
+
+
+def ride_points(model: Model) -> dict[str, float]:
+    """The car body's ride points, name -> x from its centre of mass [m]: ``centre`` and,
+    above each bogie centre, ``bogie1`` (leading), ``bogie2``; none for a car body without
+    degrees of freedom (the single bogie's, which follows the track)."""
+    if "carbody" not in model.layout.body_names:
+        return {}
+    frames = [b for b in model.topology.bodies if b.name.startswith("frame")]
+    carbody = model.topology.body("carbody")
+    points = {"centre": 0.0}
+    for i, f in enumerate(sorted(frames, key=lambda b: -b.x)):
+        points[f"bogie{i + 1}"] = f.x - carbody.x
+    return points
+
+
+def ride_accelerations(model: Model, ev: Evaluation) -> dict[str, float]:
+    """The car body's accelerations at its ride points [m/s^2]: the specific force (what an
+    accelerometer fixed to the car body reads: acceleration less gravity) in car-body axes,
+    the vertical one less the static 1 g. At the centre of mass it is the element forces
+    over the mass (``B_FX..B_FZ``); at x along the car body the angular accelerations add
+    α × (x, 0, 0) = (0, ψ̈ x, -θ̈ x) (relative to the car body's trajectory frame: the frame's
+    own yaw acceleration V² dκ/ds is left out, < 3e-4 rad/s² in curve_R250's run-out); into
+    the car body's axes by its small rotation θ: f - θ × f. In a steady curve the lateral
+    one is the uncompensated acceleration the car body's roll changes, + toward the
+    curve's centre."""
+    points = ride_points(model)
+    if not points:
+        return {}
+    lay, y, d = model.layout, ev.y, ev.dydt
+    row = model.arrays.body_rows["carbody"]
+    f0 = ev.bodies[row, K.B_FX : K.B_FZ + 1]
+    roll, pitch, yaw = (y[lay.position("carbody", q)] for q in ("roll", "pitch", "yaw"))
+    pitch_acc = d[lay.velocity("carbody", "pitch")]
+    yaw_acc = d[lay.velocity("carbody", "yaw")]
+    out = {}
+    for point, x in points.items():
+        fx, fy, fz = f0[0], f0[1] + yaw_acc * x, f0[2] - pitch_acc * x
+        lateral = fy - (yaw * fx - roll * fz)
+        vertical = fz - (roll * fy - pitch * fx) + G_STANDARD
+        out[f"ride/carbody/{point}/lateral"] = float(lateral)
+        out[f"ride/carbody/{point}/vertical"] = float(vertical)
+    return out
 
 
 def write_irregularities(writer: ResultWriter, track) -> None:
@@ -165,6 +216,7 @@ def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, 
     out["criteria/running_resistance"] = float(ev.totals[K.G_RESIST])
     out["criteria/friction_power"] = float(ev.totals[K.G_POWER])
     out["criteria/tgamma"] = float(ev.contacts[..., K.C_TGAMMA].sum())
+    out.update(ride_accelerations(model, ev))
     return out
 
 
