@@ -605,17 +605,19 @@ class RunScenario(Scenario):
     def output_estimate(self) -> tuple[float, int]:
         """(samples, channels) of the result file this run would record, before anything is
         built: the scenario's end time over the output interval, and the channels of the
-        standard layout for its wheel design (``standard_channels``; the run adds a few
-        more, about 12 %, so the estimate is a little low)."""
+        standard layout for its vehicle's bodies and wheelsets and its wheel design
+        (``standard_channels``; the run adds a few more, 12-16 %, so the estimate is a
+        little low)."""
         from bogiesim.simulation.results import standard_channels
         from bogiesim.vehicle.bogie import WheelDesign, spin_parts
-        from bogiesim.vehicle.parameters import topology_wheelsets
+        from bogiesim.vehicle.parameters import topology_result_bodies, topology_wheelsets
 
         length = sum(s.length for s in self.track)
         samples = math.floor(self.run.end_time(length) / self.run.output_interval) + 1.0
         design = WheelDesign(self.vehicle.wheelset, self.vehicle.flange)
-        n = len(topology_wheelsets(self.vehicle.parameters))
-        return samples, len(standard_channels(n, spin_parts(design)))
+        path = self.vehicle.parameters
+        n, bodies = len(topology_wheelsets(path)), topology_result_bodies(path)
+        return samples, len(standard_channels(n, spin_parts(design), bodies=bodies))
 
 
 def _bytes_text(n: float) -> str:

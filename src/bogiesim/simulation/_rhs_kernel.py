@@ -327,7 +327,7 @@ def datum_gap(rail, wr, y_ws, z_ws, roll):
 
 
 @jit
-def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
+def _springs(springs, tables, bodies, fr, pos, vel, frc, V, rel):
     """Forces and moments of every spring-damper element on its two bodies, added to
     ``frc[body, 0:6]`` (force and moment about the centre of mass, in the body's frame axes).
 
@@ -338,14 +338,24 @@ def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
     likewise; the force on a is F = -k u - D(w) + preload + carried load (+ the force table
     on its axis), with D(w) = c w (linear, table) or F_b tanh(c w / F_b) (blow-off); the
     rotational part M = -k_r Δθ - c_r Δθ̇ on the relative rotation. b gets -F and -M (turned
-    into its own axes).
+    into its own axes). ``rel``: work array of NR or more entries (frame b in frame a).
     """
-    rel = np.zeros(NR)
+    # the tables' columns, once (a field view per access inside the loop costs more)
+    col_a, col_b, arm_a, arm_b = springs["a"], springs["b"], springs["arm_a"], springs["arm_b"]
+    col_k, col_c, col_law, col_bo = springs["k"], springs["c"], springs["law"], springs["blow_off"]
+    col_f0, col_m, col_kr, col_cr = (
+        springs["preload"],
+        springs["carried"],
+        springs["kr"],
+        springs["cr"],
+    )
+    col_follows = springs["follows"]
+    frame_x, cg = bodies["frame_x"], bodies["cg"]
     for j in range(springs.shape[0]):
-        a = springs["a"][j]
-        b = springs["b"][j]
-        rax, ray, raz = springs["arm_a"][j, 0], springs["arm_a"][j, 1], springs["arm_a"][j, 2]
-        rbx, rby, rbz = springs["arm_b"][j, 0], springs["arm_b"][j, 1], springs["arm_b"][j, 2]
+        a = col_a[j]
+        b = col_b[j]
+        rax, ray, raz = arm_a[j, 0], arm_a[j, 1], arm_a[j, 2]
+        rbx, rby, rbz = arm_b[j, 0], arm_b[j, 1], arm_b[j, 2]
         cx, cy, cz = cross(pos[a, 3], pos[a, 4], pos[a, 5], rax, ray, raz)
         uax, uay, uaz = pos[a, 0] + cx, pos[a, 1] + cy, pos[a, 2] + cz
         cx, cy, cz = cross(vel[a, 3], vel[a, 4], vel[a, 5], rax, ray, raz)
@@ -357,13 +367,13 @@ def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
         # b's rotation and rate, in a's axes
         tbx, tby, tbz = pos[b, 3], pos[b, 4], pos[b, 5]
         wbx, wby, wbz = vel[b, 3], vel[b, 4], vel[b, 5]
-        moved = bodies["frame_x"][a] != bodies["frame_x"][b]
+        moved = frame_x[a] != frame_x[b]
         if moved:
             frame_offset(fr[a], fr[b], V, rel)
             # the point's nominal position in b's frame turns with b's frame
-            px = bodies["cg"][b, 0] + rbx
-            py = bodies["cg"][b, 1] + rby
-            pz = bodies["cg"][b, 2] + rbz
+            px = cg[b, 0] + rbx
+            py = cg[b, 1] + rby
+            pz = cg[b, 2] + rbz
             cx, cy, cz = cross(rel[R_OM], rel[R_OM + 1], rel[R_OM + 2], px, py, pz)
             ubx += rel[R_D] + cx
             uby += rel[R_D + 1] + cy
@@ -378,20 +388,20 @@ def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
             wbx += rel[R_OMD]
             wby += rel[R_OMD + 1]
             wbz += rel[R_OMD + 2]
-        k = springs["k"][j]
-        c = springs["c"][j]
+        k0, k1, k2 = col_k[j, 0], col_k[j, 1], col_k[j, 2]
+        c0, c1, c2 = col_c[j, 0], col_c[j, 1], col_c[j, 2]
         dx, dy, dz = uax - ubx, uay - uby, uaz - ubz
         wx, wy, wz = vax - vbx, vay - vby, vaz - vbz
-        law = springs["law"][j]
+        law = col_law[j]
         if law == LAW_BLOW_OFF:
-            fb = springs["blow_off"][j]
-            fx = -k[0] * dx - fb * math.tanh(c[0] * wx / fb)
-            fy = -k[1] * dy - fb * math.tanh(c[1] * wy / fb)
-            fz = -k[2] * dz - fb * math.tanh(c[2] * wz / fb)
+            fb = col_bo[j]
+            fx = -k0 * dx - fb * math.tanh(c0 * wx / fb)
+            fy = -k1 * dy - fb * math.tanh(c1 * wy / fb)
+            fz = -k2 * dz - fb * math.tanh(c2 * wz / fb)
         else:
-            fx = -k[0] * dx - c[0] * wx
-            fy = -k[1] * dy - c[1] * wy
-            fz = -k[2] * dz - c[2] * wz
+            fx = -k0 * dx - c0 * wx
+            fy = -k1 * dy - c1 * wy
+            fz = -k2 * dz - c2 * wz
         if law == LAW_TABLE:
             axis = springs["table_axis"][j]
             start = springs["table_start"][j]
@@ -402,21 +412,18 @@ def _springs(springs, tables, bodies, fr, pos, vel, frc, V):
                 fy += table_force(tables, start, n, dy)
             else:
                 fz += table_force(tables, start, n, dz)
-        f0 = springs["preload"][j]
-        px, py, pz = f0[0], f0[1], f0[2]  # the constant part: preload and carried load
-        m = springs["carried"][j]
-        if m[0] != 0.0 or m[1] != 0.0 or m[2] != 0.0:
-            py += m[0] * fr[b, T_GY]
-            pz += m[1] * fr[b, T_GZ] + m[2] * fr[b, T_GY]
+        px, py, pz = col_f0[j, 0], col_f0[j, 1], col_f0[j, 2]  # preload and carried load
+        m0, m1, m2 = col_m[j, 0], col_m[j, 1], col_m[j, 2]
+        if m0 != 0.0 or m1 != 0.0 or m2 != 0.0:
+            py += m0 * fr[b, T_GY]
+            pz += m1 * fr[b, T_GZ] + m2 * fr[b, T_GY]
         fx += px
         fy += py
         fz += pz
-        kr = springs["kr"][j]
-        cr = springs["cr"][j]
-        mx = -kr[0] * (pos[a, 3] - tbx) - cr[0] * (vel[a, 3] - wbx)
-        my = -kr[1] * (pos[a, 4] - tby) - cr[1] * (vel[a, 4] - wby)
-        mz = -kr[2] * (pos[a, 5] - tbz) - cr[2] * (vel[a, 5] - wbz)
-        if springs["follows"][j] == 1:
+        mx = -col_kr[j, 0] * (pos[a, 3] - tbx) - col_cr[j, 0] * (vel[a, 3] - wbx)
+        my = -col_kr[j, 1] * (pos[a, 4] - tby) - col_cr[j, 1] * (vel[a, 4] - wby)
+        mz = -col_kr[j, 2] * (pos[a, 5] - tbz) - col_cr[j, 2] * (vel[a, 5] - wbz)
+        if col_follows[j] == 1:
             # the constant part acts at the point as it turned with each body: its moment
             # about the turned arm, (θ × arm) × F0, is first order (the elastic part's is
             # second order); on b the force is -F0, turned by b's own rotation
@@ -538,11 +545,14 @@ def rhs_kernel(
     nq = spin0 // 2
 
     kout = np.empty((MAXPTS, NK))  # per-point forces of one wheel (wheel_contact)
-    fr = np.empty((nb, NT))  # trajectory frame of each body
-    fl = np.empty(NT)  # local track frame under a wheelset
-    pos = np.empty((nb, 6))  # pose and rates of each body in its frame
-    vel = np.empty((nb, 6))
-    frc = np.zeros((nb, 6))  # forces and moments on each body, its frame axes
+    frames = np.empty((nb + 1, NT))  # (two allocations for the five work arrays)
+    fr = frames[:nb]  # trajectory frame of each body
+    fl = frames[nb]  # local track frame under a wheelset
+    state = np.empty((3, nb, 6))
+    pos = state[0]  # pose and rates of each body in its frame
+    vel = state[1]
+    frc = state[2]  # forces and moments on each body, its frame axes
+    frc[:, :] = 0.0
     for i in range(n):
         dydt[i] = 0.0
     for i in range(nq):
@@ -553,23 +563,30 @@ def rhs_kernel(
     rec_g[:] = 0.0
     rec_b[:, :] = 0.0
 
+    frame_x, dof, pose = bodies["frame_x"], bodies["dof"], bodies["pose"]
     for b in range(nb):
-        frame_state(track, s + bodies["frame_x"][b], V, g, fr[b])
+        if b > 0 and frame_x[b] == frame_x[b - 1]:
+            fr[b, :] = fr[b - 1, :]  # the same frame (the single bogie's bodies share one)
+        else:
+            frame_state(track, s + frame_x[b], V, g, fr[b])
+        if b == 0 and frame_x[0] == 0.0:  # the vehicle reference's own frame
+            rec_g[G_KAPPA] = fr[0, T_KAPPA]
+            rec_g[G_PHI] = fr[0, T_PHI]
         for i in range(6):
-            q = bodies["dof"][b, i]
+            q = dof[b, i]
             if q >= 0:
                 pos[b, i] = y[q]
                 vel[b, i] = y[nq + q]
             else:
-                pos[b, i] = bodies["pose"][b, i]
+                pos[b, i] = pose[b, i]
                 vel[b, i] = 0.0
-    # the vehicle reference (s itself)
-    kap_ref, _dk, phi_ref, _dp, _l, _dl, _v, _dv = track_at(track, s)
     rec_g[G_S] = s
-    rec_g[G_KAPPA] = kap_ref
-    rec_g[G_PHI] = phi_ref
+    if frame_x[0] != 0.0:  # no body's frame at the vehicle reference: the track there
+        kap_ref, _dk, phi_ref, _dp, _l, _dl, _v, _dv = track_at(track, s)
+        rec_g[G_KAPPA] = kap_ref
+        rec_g[G_PHI] = phi_ref
 
-    _springs(springs, tables, bodies, fr, pos, vel, frc, V)
+    _springs(springs, tables, bodies, fr, pos, vel, frc, V, fl)  # fl: free until the contacts
 
     # ---- wheel-rail contact of every wheelset ---------------------------------------------
     total_power = 0.0
@@ -577,14 +594,23 @@ def rhs_kernel(
     total_fy = 0.0
     total_mz = 0.0
     traction = 0.0
+    contact_body, contact_spin, cg = contacts["body"], contacts["spin"], bodies["cg"]
     for iw in range(contacts.shape[0]):
-        b = contacts["body"][iw]
-        xi_pos = bodies["cg"][b, 0]
+        b = contact_body[iw]
+        xi_pos = cg[b, 0]
         fw = fr[b]
         if xi_pos == 0.0:
             fl[:] = fw[:]
-        else:
-            frame_state(track, fw[T_S] + xi_pos, V, g, fl)
+        else:  # the local track under a wheelset off its frame's origin (what it needs)
+            kap, dkap, phi, dphi, lat, dlat, vert, dvert = track_at(track, fw[T_S] + xi_pos)
+            fl[T_KAPPA] = kap
+            fl[T_DKAPPA] = dkap
+            fl[T_PHI] = phi
+            fl[T_DPHI] = dphi
+            fl[T_LAT] = lat
+            fl[T_DLAT] = dlat
+            fl[T_VERT] = vert
+            fl[T_DVERT] = dvert
         xw, yw, zww, rw, ww = pos[b, 0], pos[b, 1], pos[b, 2], pos[b, 3], pos[b, 5]
         vxw, vyw, vzw, vrw, vww = vel[b, 0], vel[b, 1], vel[b, 2], vel[b, 3], vel[b, 5]
         yc, dyc, dth, ddth, dph, ddph = local_track(fw, fl, xi_pos, V)
@@ -608,8 +634,8 @@ def rhs_kernel(
         for side in range(2):
             sg = -1.0 if side == 0 else 1.0
             wrs = wr[side]
-            sp_tread = contacts["spin"][iw, side, 0]
-            sp_flange = contacts["spin"][iw, side, 1]
+            sp_tread = contact_spin[iw, side, 0]
+            sp_flange = contact_spin[iw, side, 1]
             # contact points and their forces: the per-point physics shared with the
             # flange-contact rig (bogiesim.contact._wheel_contact_kernel.wheel_contact)
             npts = wheel_contact(
@@ -634,7 +660,7 @@ def rhs_kernel(
                     tread_touch = True
                 # the axial part of the moment drives the spin body this point belongs to
                 ma = o[K_MAX]
-                dydt[spin0 + contacts["spin"][iw, side, reg]] -= ma
+                dydt[spin0 + contact_spin[iw, side, reg]] -= ma
                 lfx += o[K_FCX]
                 lfy += o[K_FCY]
                 lfz += o[K_FCZ]
@@ -720,9 +746,7 @@ def rhs_kernel(
         dydt[spin0 + kt] -= torque
 
     # ---- equations of motion --------------------------------------------------------------
-    hspin = np.zeros(nb)  # spin angular momentum of each wheelset, Σ I_k Ω_k
-    for k in range(nspin):
-        hspin[spins["body"][k]] += spins["inertia"][k] * y[spin0 + k]
+    spin_body, spin_inertia = spins["body"], spins["inertia"]
     for b in range(nb):
         f = fr[b]
         rb = rec_b[b]
@@ -737,9 +761,12 @@ def rhs_kernel(
         rb[B_FZ] = frc[b, 2] / m
         om = V * f[T_KAPPA]  # yaw rate of the frame [rad/s]
         omd = V * V * f[T_DKAPPA]  # its derivative [rad/s^2]
-        q = bodies["dof"][b]
+        q = dof[b]
         inertia = bodies["inertia"][b]
-        h = hspin[b]
+        h = 0.0  # spin angular momentum of a wheelset, Σ I_k Ω_k (its spins in state order)
+        for k in range(nspin):
+            if spin_body[k] == b:
+                h += spin_inertia[k] * y[spin0 + k]
         if q[0] >= 0:
             dydt[nq + q[0]] = (frc[b, 0] + 2.0 * m * om * vel[b, 1]) / m
         if q[1] >= 0:

@@ -121,6 +121,7 @@ class Model:
     _buf: np.ndarray = field(init=False, repr=False)
     _rec: tuple = field(init=False, repr=False)
     _args: tuple = field(init=False, repr=False)
+    _rhs_args: tuple = field(init=False, repr=False)
     _last_t: float = field(default=math.nan, init=False, repr=False)
     _last_y: np.ndarray = field(init=False, repr=False)
     nfev: int = field(default=0, init=False)
@@ -136,6 +137,7 @@ class Model:
             self.par, a.bodies, a.springs, a.contacts, a.spins, a.tables, self.track_table,
             self.wheel, self.rail, self.wr, self.htable, self.ktable, self.creep_p, self._buf,
         )  # fmt: skip
+        self._rhs_args = (*self._rec, *self._args)  # what rhs passes after (t, y, dydt)
 
     @property
     def cpar(self) -> np.ndarray:
@@ -189,7 +191,7 @@ class Model:
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """State derivative at time t [s] (the integrator's right-hand side)."""
         dydt = np.empty_like(y)
-        K.rhs_kernel(t, y, dydt, *self._rec, *self._args)
+        K.rhs_kernel(t, y, dydt, *self._rhs_args)
         self.nfev += 1
         self._last_t = t
         self._last_y[:] = y

@@ -395,17 +395,33 @@ PARAMETER_SETS = {
 AnyVehicleParameters = VehicleParameters | TwoBogieVehicleParameters
 
 
-def topology_wheelsets(path: str | Path) -> tuple[str, ...]:
-    """The wheelsets of the topology a vehicle file names, read without validating the
-    rest of the file (a file that cannot be read counts as a single bogie: its errors are
-    reported when it is loaded)."""
+def _topology_of(path: str | Path) -> str:
+    """The topology a vehicle file names, read without validating the rest of the file (a
+    file that cannot be read counts as a single bogie: its errors are reported when it is
+    loaded)."""
     try:
         data = yaml.safe_load(read_text(Path(path)))
         topology = data.get("topology", "single_bogie") if isinstance(data, dict) else ""
     except (TextFileError, yaml.YAMLError):
         topology = "single_bogie"
-    names = TOPOLOGY_BODIES.get(topology, TOPOLOGY_BODIES["single_bogie"])
-    return tuple(n for n in names if n.startswith("wheelset"))
+    return topology if topology in TOPOLOGY_BODIES else "single_bogie"
+
+
+def topology_wheelsets(path: str | Path) -> tuple[str, ...]:
+    """The wheelsets of the topology a vehicle file names (see :func:`_topology_of`)."""
+    return tuple(n for n in TOPOLOGY_BODIES[_topology_of(path)] if n.startswith("wheelset"))
+
+
+def topology_result_bodies(path: str | Path) -> tuple[str, ...]:
+    """The bodies of ``/bodies/<name>`` in a result file of that vehicle file: those with
+    degrees of freedom (not the single bogie's track-following car body) and two axleboxes
+    per wheelset."""
+    topology = _topology_of(path)
+    names = [n for n in TOPOLOGY_BODIES[topology]]
+    if topology == "single_bogie":
+        names.remove("carbody")
+    boxes = [f"axlebox{i + 1}" for i in range(2 * len(topology_wheelsets(path)))]
+    return tuple(names + boxes)
 
 
 def load_vehicle(name_or_path: str | Path = DEFAULT_VEHICLE) -> AnyVehicleParameters:
