@@ -11,7 +11,11 @@ the full vehicle.
   reached by running from the scenario's start) and the real-time factor of the whole
   scenario (RK45, rtol 1e-4, atol 1e-6, the result sampled every 5 ms as ``run`` does);
 - the **full vehicle** (``scenarios/vehicle_curve_R250.yaml``) with this tree: µs per call
-  and its real-time factor.
+  (the car body's centre 60 m along the track) and its real-time factor.
+
+The right-hand side is timed at one state for both trees (saved by the first measurement):
+its cost depends on the contact configuration (a second point in a wheel's contact costs a
+search refinement and a FASTSIM patch), which two runs to the same place need not share.
 
 Each figure is the minimum and the median of the repeats (the machines here are shared: the
 minimum is the speed, the median shows the noise). ``quick``: one repeat of short runs, this
@@ -36,19 +40,26 @@ VEHICLE = ROOT / "scenarios" / "vehicle_curve_R250.yaml"
 
 #: the measurement, run in a subprocess by either tree: only the public API both have
 MEASURE = r"""
-import json, sys, time
+import json, os, sys, time
+import numpy as np
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation.model import build_model, initial_state
 from bogiesim.simulation.simulate import end_time, simulate
 path, distance, calls, t_max = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
+state_file = sys.argv[5]
 sc = load_scenario(path)
 model = build_model(sc)
 y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
 solver = dict(method="RK45", rtol=1e-4, atol=1e-6)
-states = []
-t_in = max(1e-3, (distance - sc.run.start_distance) / model.speed)
-simulate(model, y0, t_in, on_sample=states.append, **solver)
-t, y = states[-1].t, states[-1].y
+if os.path.exists(state_file):  # the same state for both trees (the cost depends on it)
+    saved = np.load(state_file)
+    t, y = float(saved["t"]), saved["y"]
+else:
+    states = []
+    t_in = max(1e-3, (distance - sc.run.start_distance) / model.speed)
+    simulate(model, y0, t_in, on_sample=states.append, **solver)
+    t, y = states[-1].t, states[-1].y
+    np.savez(state_file, t=t, y=y)
 model.rhs(t, y)
 best = float("inf")
 for _ in range(10):  # the best of ten loops: the machine's other load only slows a loop down
@@ -58,15 +69,21 @@ for _ in range(10):  # the best of ten loops: the machine's other load only slow
     best = min(best, (time.perf_counter() - t0) / (calls // 10) * 1e6)
 t_end = min(t_max, end_time(model, sc.run.end_time(model.track.length)))
 res = simulate(model, y0, t_end, output_interval=sc.run.output_interval, **solver)
-print(json.dumps({"rhs_us": best, "rtf": res.stats["real_time_factor"],
-                  "simulated_s": res.stats["simulated_time_s"], "status": res.status}))
+st = res.stats
+print(json.dumps({"rhs_us": best, "rtf": st["real_time_factor"], "nfev": st["nfev"],
+                  "run_us_per_call": st["wall_time_s"] / st["nfev"] * 1e6,
+                  "simulated_s": st["simulated_time_s"], "status": res.status}))
 """
 
 
-def measure(tree: Path, scenario: Path, distance: float, calls: int, t_max: float) -> dict:
-    """One measurement in a subprocess with ``tree``'s sources."""
+def measure(
+    tree: Path, scenario: Path, distance: float, calls: int, t_max: float, state: Path
+) -> dict:
+    """One measurement in a subprocess with ``tree``'s sources; the right-hand side is
+    timed at the state in the file ``state`` (made by the first measurement: reached by
+    running to ``distance``), so that both trees time the same contact configuration."""
     env = {**os.environ, "PYTHONPATH": str(tree / "src")}
-    args = [str(scenario), str(distance), str(calls), str(t_max)]
+    args = [str(scenario), str(distance), str(calls), str(t_max), str(state)]
     proc = subprocess.run(
         [sys.executable, "-c", MEASURE, *args], env=env, capture_output=True, text=True
     )
@@ -106,13 +123,14 @@ def run(quick: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         baseline = None if quick else _worktree(BASELINE_COMMIT, Path(tmp))
         try:
-            trees = {"now": ROOT} | ({"before": baseline} if baseline else {})
+            trees = ({"before": baseline} if baseline else {}) | {"now": ROOT}
+            warm, state = Path(tmp) / "warm.npz", Path(tmp) / "state.npz"
             for tree in trees.values():  # compile (warm the cache) outside the timing
-                measure(tree, SINGLE, 6.0, 10, 0.01)
+                measure(tree, SINGLE, 6.0, 10, 0.01, warm)
             runs: dict[str, list[dict]] = {name: [] for name in trees}
             for _ in range(repeats):  # interleaved: the machine's load hits both alike
                 for name, tree in trees.items():
-                    runs[name].append(measure(tree, SINGLE, 60.0, calls, t_max))
+                    runs[name].append(measure(tree, SINGLE, 60.0, calls, t_max, state))
         finally:
             if baseline is not None:
                 _remove_worktree(baseline)
@@ -120,9 +138,11 @@ def run(quick: bool = False) -> dict:
         us = _stats([r["rhs_us"] for r in rows])
         rtf = _stats([r["rtf"] for r in rows])
         meta[f"single_bogie_{name}"] = rows
+        per_call = _stats([r["run_us_per_call"] for r in rows])
         results += [
             _row(f"single bogie {name}: rhs call (min)", us[0], "us"),
             _row(f"single bogie {name}: rhs call (median)", us[1], "us"),
+            _row(f"single bogie {name}: run wall per rhs call (min)", per_call[0], "us"),
             _row(f"single bogie {name}: real-time factor (max)", max(r["rtf"] for r in rows), "-"),
             _row(f"single bogie {name}: real-time factor (median)", rtf[1], "-"),
         ]
@@ -131,9 +151,11 @@ def run(quick: bool = False) -> dict:
         now = min(r["rhs_us"] for r in runs["now"])
         results.append(
             _row("single bogie: rhs call now / before (min)", now / before, "-", "<= 1",
-                 bool(now <= before * 1.02))
+                 bool(now <= before))
         )  # fmt: skip
-    vehicle = [measure(ROOT, VEHICLE, 30.0, calls // 2, t_max) for _ in range(repeats)]
+    with tempfile.TemporaryDirectory() as tmp:
+        state = Path(tmp) / "vehicle_state.npz"
+        vehicle = [measure(ROOT, VEHICLE, 60.0, calls // 2, t_max, state) for _ in range(repeats)]
     meta["full_vehicle"] = vehicle
     results += [
         _row("full vehicle: rhs call (min)", min(r["rhs_us"] for r in vehicle), "us"),

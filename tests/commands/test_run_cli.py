@@ -179,7 +179,8 @@ def test_undecodable_scenario_from_the_shell(tmp_path):
 
 def test_output_estimate_matches_the_file(tmp_path):
     """The size check's estimate against a real file: the same number of samples, and the
-    standard layout's channels within the ~12 % extra channels the run adds."""
+    standard layout's channels within the ~12 % extra channels the run adds (channels over
+    time: the static datasets, e.g. the vehicle's tables, do not grow with the samples)."""
     from bogiesim.scenario import load_scenario
 
     sc = tmp_path / "short.yaml"
@@ -189,4 +190,6 @@ def test_output_estimate_matches_the_file(tmp_path):
     samples, channels = load_scenario(sc).output_estimate()
     res = load_results(out)
     assert samples == res.time.size == 11  # 0.05 s every 5 ms, both ends
-    assert 0.85 * len(res.channels) <= channels <= len(res.channels)
+    over_time = set(res.channels) - set(res.static)
+    assert res.static and all(name.startswith("model/") for name in res.static)
+    assert 0.85 * len(over_time) <= channels <= len(over_time)

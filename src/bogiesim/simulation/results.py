@@ -23,8 +23,8 @@ the bodies of a vehicle on two bogies (``carbody``, ``frame1``, ``frame2``, ``wh
 ``wheelset4``, ``axlebox1`` ... ``axlebox8``), the car body's ride accelerations
 ``/ride/carbody/<point>/<lateral|vertical>`` and **static datasets**: not channels over time
 but tables of their own length (``/track/irregularity/<lateral|vertical>/{distance,
-value}``), marked with the attribute ``static = 1``; a reader must not cut them to the
-length of ``/time``.
+value}``, the vehicle's tables ``/model/<table>/<field>``), marked with the attribute
+``static = 1``; a reader must not cut them to the length of ``/time``.
 
 Every dataset has a ``units`` attribute. Root attributes: ``scenario`` (the resolved scenario
 YAML), ``bogiesim_version``, ``layout_version``, ``status`` (``running`` while the run goes,
@@ -305,9 +305,12 @@ class ResultWriter:
         self._file.attrs["message"] = str(message)
         self._file.flush()
 
-    def write_static(self, name: str, values, units: str) -> None:
+    def write_static(
+        self, name: str, values, units: str, attrs: Mapping[str, Any] | None = None
+    ) -> None:
         """Write a dataset that is not a channel over time (e.g. the track's irregularity
-        over distance), marked ``static``: it keeps its own length when the file is read."""
+        over distance), marked ``static``: it keeps its own length (and shape) when the file
+        is read; ``attrs``: more attributes of the dataset."""
         self._check_open()
         _check_channel_name(name)
         if name in self._index:
@@ -315,6 +318,8 @@ class ResultWriter:
         ds = self._file.create_dataset(name, data=np.asarray(values, dtype="f8"))
         ds.attrs["units"] = str(units)
         ds.attrs["static"] = 1
+        for k, v in (attrs or {}).items():
+            ds.attrs[k] = _attr_value(v)
         self._file.flush()
 
     def set_solver_statistics(self, stats: Mapping[str, Any]) -> None:
@@ -370,11 +375,19 @@ class Results(Mapping):
     ``res.units("bodies/frame/y")`` its units; ``res.attrs`` the root attributes.
     """
 
-    def __init__(self, data: dict, units: dict[str, str], attrs: dict, path: Path | None):
+    def __init__(
+        self,
+        data: dict,
+        units: dict[str, str],
+        attrs: dict,
+        path: Path | None,
+        static: frozenset[str] = frozenset(),
+    ):
         self._data = data
         self._units = units
         self.attrs = attrs
         self.path = path
+        self._static = static
 
     def __getitem__(self, key: str) -> Any:
         node: Any = self._data
@@ -403,8 +416,15 @@ class Results(Mapping):
 
     @property
     def channels(self) -> list[str]:
-        """All channel names (dataset paths without the leading /)."""
+        """All channel names (dataset paths without the leading /), static datasets
+        included."""
         return list(self._units)
+
+    @property
+    def static(self) -> list[str]:
+        """The names of the static datasets (not channels over time: the irregularity's
+        realisation, the vehicle's tables under ``model/``)."""
+        return sorted(self._static)
 
     @property
     def status(self) -> str:
@@ -470,7 +490,7 @@ def load_results(path: str | Path) -> Results:
         for p in parts[:-1]:
             node = node.setdefault(p, {})
         node[parts[-1]] = a
-    return Results(data, units, attrs, path)
+    return Results(data, units, attrs, path, frozenset(static))
 
 
 def _rename_old_channels(arrays: dict, units: dict, version: int) -> None:

@@ -35,6 +35,7 @@ from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation import criteria
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
 from bogiesim.simulation.results import ResultWriter, standard_channels
+from bogiesim.vehicle import fields as vehicle_fields
 from bogiesim.vehicle.bogie import REGIONS, SIDES, spin_parts
 from bogiesim.vehicle.parameters import G_STANDARD
 
@@ -168,6 +169,24 @@ def write_irregularities(writer: ResultWriter, track) -> None:
         base = f"track/irregularity/{direction}"
         writer.write_static(f"{base}/distance", distance, "m")
         writer.write_static(f"{base}/value", track.irregularity_scale * np.asarray(value), "m")
+
+
+def write_vehicle_tables(writer: ResultWriter, model: Model) -> None:
+    """The vehicle the run simulated, as its kernel tables: ``/model/<table>/<field>``
+    (static datasets; units from the schema, ``bogiesim.vehicle.fields``), each with the
+    attribute ``rows`` naming its rows (bodies, elements, wheelsets)."""
+    arrays, topo = model.arrays, model.topology
+    rows = {
+        "bodies": [b.name for b in topo.bodies],
+        "springs": list(arrays.spring_names),
+        "contacts": list(topo.wheelsets),
+    }
+    for table, names in rows.items():
+        data = getattr(arrays, table)
+        for name, unit in vehicle_fields.units(table).items():
+            writer.write_static(
+                f"model/{table}/{name}", data[name], unit, attrs={"rows": ", ".join(names)}
+            )
 
 
 def flange_angle_max(model: Model) -> float:
@@ -440,6 +459,7 @@ def run_scenario(
     }
     with ResultWriter(output, scenario.to_yaml(), result_channels(model), attrs=attrs) as w:
         write_irregularities(w, model.track)
+        write_vehicle_tables(w, model)
         result = simulate(
             model,
             y0,
