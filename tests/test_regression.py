@@ -71,6 +71,11 @@ def test_shipped_scenario_reproduces_its_reference(reference, tmp_path):
     ref = dict(np.load(reference))
     meta = json.loads(str(ref.pop("meta")))
     scenario = load_scenario(ROOT / "scenarios" / meta["scenario"])
+    # The references were made with Hertz's normal contact (the only normal model of this
+    # tree). When a scenario key for the normal model arrives (``contact.normal``, with
+    # ``kik_piotrowski`` possibly the new default), set it to ``hertz`` here, e.g.
+    # scenario = dataclasses.replace(scenario, contact=dataclasses.replace(
+    #     scenario.contact, normal="hertz")), so that the references keep their model.
     result = run_scenario(scenario, tmp_path / "run.h5")
     assert result.status == "completed", result.message
     new = tool.read_record(tmp_path / "run.h5")

@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "stability",
         "running stability: eigenvalues, linear and nonlinear critical speeds",
     ),
+    "sweep": ("sweep", "parameter sweeps of a scenario on all cores or a Dask cluster"),
 }
 
 

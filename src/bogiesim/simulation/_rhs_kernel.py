@@ -84,6 +84,7 @@ from bogiesim.contact.fields import (
 )
 from bogiesim.profiles._profile_kernel import profile_eval
 from bogiesim.track._track_kernel import heading_at, track_at
+from bogiesim.vehicle._bearing_kernel import ring_bearing_torque
 from bogiesim.vehicle.fields import KIND_TRACK, LAW_BLOW_OFF, LAW_TABLE
 
 # --- entries of the parameter vector ``par`` ---------------------------------------------
@@ -739,9 +740,14 @@ def rhs_kernel(
             continue
         load = rec_c[spins["contact"][k], spins["side"][k], 1, C_N]
         dom = y[spin0 + k] - y[spin0 + kt]
-        torque = -(
-            spins["bearing_mu"][k] * load * 0.5 * spins["bearing_d"][k] + spins["bearing_drag"][k]
-        ) * math.tanh(dom / spins["bearing_slip"][k])
+        torque = ring_bearing_torque(
+            dom,
+            load,
+            spins["bearing_mu"][k],
+            spins["bearing_d"][k],
+            spins["bearing_drag"][k],
+            spins["bearing_slip"][k],
+        )
         dydt[spin0 + k] += torque
         dydt[spin0 + kt] -= torque
 
