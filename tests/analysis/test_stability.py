@@ -360,3 +360,36 @@ def test_s1002_hunting_bifurcation_is_subcritical():
     ref = sweep.kinematic[st.REFERENCE_SPEEDS[0]]
     mode, _ = st.follow(ref, st.linearise(sc, lowest.speed))
     assert mode.damping_ratio > 0.0  # the equilibrium there is stable
+
+
+def _synthetic_analysis(speed: float, modes) -> st.LinearAnalysis:
+    """A linear analysis at ``speed`` holding only ``modes`` (no model behind it)."""
+    names = ("wheelset1.y", "frame.y", "d.wheelset1.y", "d.frame.y")
+    return st.LinearAnalysis(speed, names, np.zeros(4), 0.0, np.zeros((4, 4)), list(modes))
+
+
+def _lateral(eigenvalue: complex, shape, dof: str) -> st.Mode:
+    return st.Mode(eigenvalue, np.asarray(shape, complex), np.zeros(0), dof, "lateral")
+
+
+@pytest.mark.parametrize("other_real", [-0.5, 0.5])
+def test_an_unstable_mode_beside_a_damped_kinematic_mode_is_named(other_real):
+    """A kinematic mode (λ = V (-0.3 + 1j), ζ = 0.29 at every speed) followed to 10 m/s
+    stays damped; a second lateral mode of another shape (MAC 0 to it) at 5 Hz, damped below
+    10 m/s, is unstable at 10 m/s (Re λ = +0.5 1/s) or not (-0.5): only the unstable one is
+    named in the note, with its speed (what a kinematic mode that veered into a car-body mode
+    would leave)."""
+    analyses = [
+        _synthetic_analysis(v, [_lateral(v * (-0.3 + 1j), [1, 0], "wheelset1.y"),
+                                _lateral(complex(other_real if v == 10.0 else -0.5, 31.4),
+                                         [0, 1], "frame.y")])
+        for v in (1.0, 2.0, 5.0, 10.0)
+    ]  # fmt: skip
+    sweep = st.assemble_sweep("tangent", "synthetic", [10.0], analyses, refine=False)
+    assert sweep.critical_speed is None and len(sweep.kinematic) == 4
+    assert sweep.note.startswith("the kinematic mode stays damped up to 10 m/s")
+    if other_real > 0.0:
+        assert f"{st.OTHER_UNSTABLE} at 10 m/s (5.00 Hz" in sweep.note
+        assert "frame.y" in sweep.note
+    else:
+        assert st.OTHER_UNSTABLE not in sweep.note

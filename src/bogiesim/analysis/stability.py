@@ -73,6 +73,8 @@ KINEMATIC_TOLERANCE = 0.1
 KINEMATIC_MAX_DAMPING = 1.0 / math.sqrt(2.0)
 #: MAC below which a mode counts as lost when followed from one speed to the next
 MAC_LOST = 0.5
+#: the note's words when another lateral mode is unstable below the critical speed
+OTHER_UNSTABLE = "a lateral mode other than the followed kinematic one is unstable"
 #: finite-difference steps: positions [m, rad], rates [m/s, rad/s], spin rates [rad/s]
 POSITION_STEP = 1e-6
 RATE_STEP = 1e-5
@@ -666,7 +668,32 @@ def assemble_sweep(
         sweep.kinematic[v] = mode
         current, current_speed = mode, v
     _critical_speed(sweep, scenario, vehicle, refine)
+    _note_other_unstable_mode(sweep)
     return sweep
+
+
+def _note_other_unstable_mode(sweep: LinearSweep) -> None:
+    """Say so in the note when an oscillatory lateral mode other than the followed kinematic
+    one is unstable at a ladder speed below the critical speed (or without one): the
+    kinematic mode may have veered into another (a full vehicle's bogie kinematic mode
+    meets the car body's sway modes near 1 Hz), and that speed bounds the critical one."""
+    limit = sweep.critical_speed if sweep.critical_speed is not None else math.inf
+    top = float(max(sweep.speeds))
+    for v in sorted(sweep.analyses):
+        if v >= limit or v > top + 1e-9:
+            return
+        followed = sweep.kinematic.get(v)
+        for m in sweep.analyses[v].modes:
+            if m is followed or m.rigid or not m.oscillatory or m.group != "lateral":
+                continue
+            if m.damping_ratio < 0.0:
+                other = (
+                    f"{OTHER_UNSTABLE} at {v:g} m/s ({m.frequency:.2f} Hz, "
+                    f"zeta {m.damping_ratio:.4f}, {m.dominant_dof}): the kinematic mode may "
+                    "have veered into another mode; see eigen.csv"
+                )
+                sweep.note = f"{sweep.note}; {other}" if sweep.note else other
+                return
 
 
 def _critical_speed(sweep: LinearSweep, scenario, vehicle, refine: bool) -> None:

@@ -350,6 +350,8 @@ def _write(result: dict, work: Path) -> None:
 
 
 def _report(s: dict, out: Path) -> None:
+    from bogiesim.analysis.stability import OTHER_UNSTABLE
+
     def fmt(v, unit, f=".2f"):
         return "none" if v is None else f"{v:{f}} {unit}"
 
@@ -364,6 +366,8 @@ def _report(s: dict, out: Path) -> None:
               f"{fmt(b['linear_critical_speed_m_s'], 'm/s')}, hunting "
               f"{fmt(b['hunting_frequency_Hz'], 'Hz')}, kinematic wavelength "
               f"{fmt(b['kinematic_wavelength_m'], 'm')}")  # fmt: skip
+        if OTHER_UNSTABLE in b["note"]:
+            print(f"    warning: {b['note']}")
         if not b["kinematic_mode"]:
             m = b["least_damped_lateral_mode"]
             print(f"    no kinematic mode; least-damped lateral mode {m['frequency_Hz']:.2f} Hz, "
