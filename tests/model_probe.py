@@ -3,8 +3,8 @@
 The oracles of tests/test_suspension_forces.py, test_inertial_terms.py, test_ring_bearing.py,
 test_curving_balance.py and test_recorded_channels.py speak of bodies, degrees of freedom,
 wheels and recorded quantities; this module turns those names into state-vector and
-record indices through the public layout (``Model.layout``) and the recorder's own column
-maps. When the right-hand side is reworked, this is the file to adapt.
+record indices through the public layout (``Model.layout``, ``Model.arrays``) and the
+recorder's own column maps. When the right-hand side is reworked, this is the file to adapt.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 from bogiesim.scenario import scenario_from_text
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation.model import build_model
+from bogiesim.vehicle.fields import DOF_PITCH, DOF_ROLL, DOF_Z
 from bogiesim.vehicle.parameters import load_vehicle
 
 WHEELSETS = ("wheelset1", "wheelset2")
@@ -180,10 +181,12 @@ def contact_force(ev, iw: int, side: str, region: str) -> tuple[float, float]:
 
 def carbody_reference(model) -> tuple[float, float, float]:
     """Frame z [m], roll, pitch [rad] at which the secondary springs carry exactly the car
-    body (set by static_state: the car body's reference, docs/dynamics.md)."""
-    return float(model.par[K.P_ZREF]), float(model.par[K.P_RREF]), float(model.par[K.P_PREF])
+    body (set by static_state: the track-following car body's pose, docs/dynamics.md)."""
+    pose = model.arrays.bodies["pose"][model.arrays.body_rows["carbody"]]
+    return float(pose[DOF_Z]), float(pose[DOF_ROLL]), float(pose[DOF_PITCH])
 
 
 def set_carbody_reference(model, reference: tuple[float, float, float]) -> None:
     """Set the car body's reference (as static_state leaves it; see carbody_reference)."""
-    model.par[[K.P_ZREF, K.P_RREF, K.P_PREF]] = reference
+    row = model.arrays.body_rows["carbody"]
+    model.arrays.bodies["pose"][row, [DOF_Z, DOF_ROLL, DOF_PITCH]] = reference

@@ -110,10 +110,15 @@ def test_roll_moment_balance_of_the_wheel_loads(steady):
     balance = M_Q + ext["bogie"] + ext["carbody"] + ext["secondary"] + ext["gyroscopic"]
     # the neglected arms of the lateral contact forces: 5 mm × Σ|F_y| (300 N m, 1 % of M_Q)
     assert abs(balance) < 0.005 * sum_fy
-    # each term matters at that resolution (the issue: a reversed car-body load transfer
-    # passed the steady-curve tests)
-    for name in ("bogie", "carbody", "secondary", "gyroscopic"):
+    # each term matters (the issue: a reversed car-body load transfer passed the
+    # steady-curve tests): all but the secondary's exceed the tolerance; the secondary's
+    # (150 N m) is below it, so every
+    # term, the secondary's included, must also be one the balance needs: leaving it out
+    # leaves a larger residual (measured: -12 N m with it, -160 N m without)
+    for name in ("bogie", "carbody", "gyroscopic"):
         assert abs(ext[name]) > 0.005 * sum_fy, name
+    for name in ("bogie", "carbody", "secondary", "gyroscopic"):
+        assert abs(balance - ext[name]) > abs(balance), name
 
 
 def test_outer_minus_inner_wheel_load(steady):

@@ -54,8 +54,9 @@ def test_plain_python_kernels_give_the_compiled_numbers():
     y[model.layout.position("wheelset1", "yaw")] = -0.01
     y = static_state(model, y)
     rng = np.random.default_rng(3)
-    y[16:32] += 1e-3 * rng.standard_normal(16)  # every rate nonzero
-    y[32:] *= 1.0 + 0.003 * rng.standard_normal(y.size - 32)  # creep and ring slip
+    nq, spin0 = model.layout.nq, model.layout.spin0
+    y[nq:spin0] += 1e-3 * rng.standard_normal(spin0 - nq)  # every rate nonzero
+    y[spin0:] *= 1.0 + 0.003 * rng.standard_normal(y.size - spin0)  # creep and ring slip
     ev = model.evaluate(0.0, y)
     assert ev.contacts[0, 0, 1, 0] > 1e3  # the flange carries load
     rig = fc.build_rig(design="PKS", wheel_load=125e3, guiding_force=50e3, attack_angle=0.015,

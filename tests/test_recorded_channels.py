@@ -18,8 +18,10 @@ Three oracles on short runs (0.3 s, the leading wheelset reaches its flange cont
    change sign. The right-hand side is mirror-symmetric to round-off (test_dynamics), but
    where the leading outer flange first strikes (0.04 s, a near-discontinuity of the
    contact) the two runs' solvers take different steps and differ by up to 7 % for a
-   sample; after 0.1 s they agree within 3e-4 of each channel's largest value (measured),
-   the size of the solver's rtol of 1e-4: the test asks for 1e-3 from 0.1 s on. A
+   sample; after 0.1 s the difference is what the solver's tolerance lets the two step
+   sequences drift apart: with rtol 1e-4 up to 3.7e-3 of a channel's largest value (the
+   data-driven rhs; even from an exactly mirrored start 1.1e-3), with the rtol 1e-6 of these
+   runs 1.4e-4 (measured): the test asks for 1e-3 from 0.1 s on. A
    left/right swap or a wrong sign in the recorder is an O(1) error (the two wheels'
    values differ by 30 % or more in this curve).
 """
@@ -46,11 +48,6 @@ DURATION, DT = 0.3, 0.01
 
 
 def scenario(direction: str):
-    """The curve of the module docstring to the right or left. The start is ``held`` (the
-    lateral pose of the track frame, only the vertical equilibrium solved): the settled start
-    solves the quasi-static curving pose to its solver's tolerance, not mirror-exactly, and
-    the flange contact's small oscillation (about 9 W in 6.3 kW of flange friction power)
-    then runs with a different phase in the two curves; the mirror is the rhs's property."""
     return scenario_from_text(
         f"""
 type: run
@@ -60,10 +57,9 @@ track:
 run:
   speed_kmh: 70
   start_distance_m: 10
-  initial: {{start: held}}
   duration_s: {DURATION}
   output_interval_s: {DT}
-  solver: {{method: RK45, rtol: 1.0e-4, atol: 1.0e-6}}
+  solver: {{method: RK45, rtol: 1.0e-6, atol: 1.0e-8}}
 """
     )
 
@@ -78,9 +74,8 @@ def runs(tmp_path_factory):
         assert run_scenario(sc, path).status == "completed"
         model = build_model(sc)
         evs = []
-        y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
-        simulate(model, y0, DURATION, output_interval=DT, on_sample=evs.append, method="RK45",
-                 rtol=1e-4, atol=1e-6)  # fmt: skip
+        simulate(model, initial_state(model, sc.run.initial), DURATION, output_interval=DT,
+                 on_sample=evs.append, method="RK45", rtol=1e-6, atol=1e-8)  # fmt: skip
         out[direction] = (load_results(path), model, evs)
     return out
 
@@ -149,11 +144,13 @@ def expected_channels(model, evs) -> dict[str, np.ndarray]:
 
 def test_channels_are_the_kernels_values(runs):
     """Every channel of the file against its value from the kernel's evaluation at the same
-    sample (1e-12: the same float64 numbers, the sums in another order)."""
+    sample (1e-12: the same float64 numbers, the sums in another order); the static datasets
+    (not channels over time) are the model's tables."""
     res, model, evs = runs["right"]
     assert res.time.size == len(evs) == round(DURATION / DT) + 1
     expected = expected_channels(model, evs)
-    assert sorted(expected) == sorted(res.channels)
+    assert sorted(expected) == sorted(set(res.channels) - set(res.static))
+    assert res.static and all(name.startswith("model/") for name in res.static)
     for name, values in expected.items():
         np.testing.assert_allclose(res[name], values, rtol=1e-12, atol=1e-12, err_msg=name)
     # the track channels by hand: s = 10 m + V t into a right curve of 250 m with the left
@@ -173,8 +170,8 @@ def test_outer_wheel_is_on_the_left_in_a_right_curve(runs):
     bogie has taken its curving position (after 0.1 s; at t = 0 the wheelsets are centred
     and the car body's load has not yet reached the rails laterally) the left (outer) wheel
     carries the higher Q on both wheelsets and the leading outer wheel runs on its flange,
-    from 0.15 s with the higher Y/Q; the guiding force (wheelset on track, +y) is Y_right - Y_left,
-    toward the outside."""
+    from 0.15 s with the higher Y/Q; the track-shift force (wheelset on track, +y) is Y_right -
+    Y_left, toward the outside."""
     res = runs["right"][0]
     late = res.time >= 0.1
     for ws in WHEELSETS:
@@ -228,12 +225,17 @@ def test_left_curve_mirrors_every_channel(runs):
     right, left = runs["right"][0], runs["left"][0]
     assert sorted(right.channels) == sorted(left.channels)
     np.testing.assert_array_equal(right.time, left.time)
-    # after the flange's first impact (module docstring) has died out: the two curves start
-    # mirrored to 2e-9, the impact at 0.04 s (adaptive steps of a stiff contact) spreads
-    # that rounding to 8e-2 and it decays to < 4e-4 of each channel's scale from 0.11 s
-    # (measured 2026-12-15); a sign or side error is O(1) at every time
-    late = right.time >= 0.12
-    for name in right.channels:
+    for name in right.static:  # the vehicle's tables: one vehicle in both curves
+        if name != "model/bodies/pose":
+            np.testing.assert_array_equal(right[name], left[name], err_msg=name)
+    # ... but the track-following car body's pose (the static solve's reference) mirrored:
+    # y, roll, yaw change sign; 1e-6: the two static solves' Newton tolerance (measured 2e-8)
+    mirror = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+    pose = right["model/bodies/pose"]
+    np.testing.assert_allclose(left["model/bodies/pose"] * mirror, pose,
+                               atol=1e-6 * np.abs(pose).max())  # fmt: skip
+    late = right.time >= 0.1  # after the flange's first impact (module docstring)
+    for name in set(right.channels) - set(right.static):
         other, sign = mirror_of(name)
         a, b = np.asarray(right[name])[late], sign * np.asarray(left[other])[late]
         scale = max(float(np.abs(a).max()), 1e-300)

@@ -96,3 +96,27 @@ def test_the_issue_rail_has_no_steady_state_at_80_kN_and_says_why(tmp_path):
     r = fc.run_case(fc.CaseSpec("TKS", 125e3, 80e3, 0.015, 0.25, str(sc)))
     assert r.status == "no_steady_state"
     assert "switched" in r.message and "flange face" in r.message and "mm" in r.message
+
+
+def test_chatter_text_names_the_wheel_that_switched():
+    """The diagnosis of a stall: states whose leading left wheel touches with its flange in
+    every other step (pressed 7 mm to the left, yawed) name that wheel, how often it
+    switched and the lateral displacement range it switched over."""
+    from bogiesim.simulation.budget import RecentStates
+    from bogiesim.simulation.model import build_model
+    from bogiesim.simulation.simulate import chatter_text
+
+    model = build_model(scenario_from_text(RUN.format(budget="{}")))
+    centred = model.nominal_state()
+    pressed = centred.copy()
+    pressed[model.layout.position("wheelset1", "y")] = -7e-3
+    pressed[model.layout.position("wheelset1", "yaw")] = -0.01
+    assert model.evaluate(0.0, pressed).contacts[0, 0, 1, 0] > 0.0  # the flange touches
+    assert model.evaluate(0.0, centred).contacts[0, 0, 1, 0] == 0.0
+    recent = RecentStates(spacing=1.0)
+    for k in range(5):  # centred, pressed, centred, ...: four switches
+        recent.append(1e-4 * k, pressed if k % 2 else centred)
+    text = chatter_text(model, recent)
+    # (the nominal state rests on the rails without penetration: only the flange switches)
+    assert text.startswith("wheelset1 left wheel switched its contact (flange) 4 times")
+    assert "-7.000 to 0.000 mm" in text

@@ -69,11 +69,22 @@ def curve_model(rail_condition: str = "dry"):
     return build_model(curve_scenario(rail_condition))
 
 
+def semi_wheelbase(model, iw):
+    """Position of wheelset iw ahead of the bogie centre [m] (+a leading, -a trailing)."""
+    return model.topology.body(model.wheelsets[iw]).cg[0]
+
+
+def offset(model, iw):
+    """State index of wheelset iw's first position (x; then y, z, roll, yaw)."""
+    return model.layout.position(model.wheelsets[iw], "x")
+
+
 def flanging_state(model):
     """Leading wheelset against the outer (left) rail, yawed; every rate nonzero."""
     y = model.nominal_state()
+    nq, spin0 = model.layout.nq, model.layout.spin0
     for iw, (lat, yaw) in enumerate(((-6.6e-3, -6e-3), (-1.5e-3, 2e-3))):
-        o = K.WS[iw]
+        o = offset(model, iw)
         # local-track lateral position and yaw (the frame offsets are added back below)
         z, roll, ok = rigid_pose(
             model.wheel, model.rail, model.wr[0], model.wheel, model.rail, model.wr[1],
@@ -81,7 +92,7 @@ def flanging_state(model):
         )  # fmt: skip
         assert ok
         # bogie-frame values whose local-track values are (lat, yaw) (see local_inputs)
-        a = model.par[K.P_XW] if iw == 0 else -model.par[K.P_XW]
+        a = semi_wheelbase(model, iw)
         kap = 1.0 / 250.0
         y[o + 1], y[o + 2], y[o + 3], y[o + 4] = (
             lat + a * a * kap / 2,
@@ -89,8 +100,8 @@ def flanging_state(model):
             roll,
             yaw + a * kap,
         )
-        y[K.NQ + o : K.NQ + o + 5] = (0.01, 0.02, -0.003, 0.004, -0.002)
-    y[K.SPIN0 :] *= 1.0 + np.array([0.003, -0.002, 0.001, 0.004])
+        y[nq + o : nq + o + 5] = (0.01, 0.02, -0.003, 0.004, -0.002)
+    y[spin0:] *= 1.0 + np.array([0.003, -0.002, 0.001, 0.004])
     return y
 
 
@@ -98,20 +109,20 @@ def local_inputs(model, y, iw):
     """The local-track-frame pose and rates rhs_kernel builds in a constant-curvature curve
     (κ0 = κ1, no cant change, no irregularity): yc = a² κ / 2, heading difference a κ."""
     kap = 1.0 / 250.0
-    a = model.par[K.P_XW] if iw == 0 else -model.par[K.P_XW]
-    o = K.WS[iw]
+    a = semi_wheelbase(model, iw)
+    o = offset(model, iw)
+    v = o + model.layout.nq
     yc = a * a * kap / 2.0
     return dict(
         xw=y[o], yl=y[o + 1] - yc, zl=y[o + 2], rl=y[o + 3], wl=y[o + 4] - a * kap,
-        vxw=y[K.NQ + o], vyl=y[K.NQ + o + 1], vzl=y[K.NQ + o + 2], vrl=y[K.NQ + o + 3],
-        vwl=y[K.NQ + o + 4], kap=kap,
+        vxw=y[v], vyl=y[v + 1], vzl=y[v + 2], vrl=y[v + 3], vwl=y[v + 4], kap=kap,
     )  # fmt: skip
 
 
 def call(kernel, model, y, iw, side, buf, out):
     li = local_inputs(model, y, iw)
     p = model.par
-    spin = y[K.SPIN0 + model.spin_of[iw, side]]
+    spin = y[model.layout.spin0 + model.arrays.contacts["spin"][iw, side]]
     return kernel(
         model.wheel, model.rail, model.wr[side], li["xw"], li["yl"], li["zl"], li["rl"],
         li["wl"], li["vxw"], li["vyl"], li["vzl"], li["vrl"], li["vwl"], spin[0], spin[1],
@@ -174,7 +185,8 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
             lf += [sum(out[k, W.K_FCX] for k in act), sum(out[k, W.K_FCY] for k in act)]
             lmz += sum(out[k, W.K_MCZ] - out[k, W.K_MAX] * np.sin(li["rl"]) for k in act)
         bfx, bfy = lf[0] - dth * lf[1], lf[1] + dth * lf[0]
-        mz = lmz + x_i * bfy - y[K.WS[iw] + 1] * bfx  # about the bogie centre
+        y_ws = y[model.layout.position(model.wheelsets[iw], "y")]
+        mz = lmz + x_i * bfy - y_ws * bfx  # about the bogie centre
         assert ev.wheelsets[iw, K.S_MZ] == pytest.approx(mz, rel=1e-9, abs=1e-6)
         assert ev.wheelsets[iw, K.S_FX] == pytest.approx(lf[0], rel=1e-9, abs=1e-6)
         totals += [bfx, bfy, mz]
@@ -207,8 +219,8 @@ def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
                 for c, fc in MOST_LOADED_SEARCH.items():
                     assert rec[c] == buf[top, fc], (iw, side, reg, c)
             # the spin body of this wheel (independent wheels, fixed flanges: one per wheel)
-            k_spin = model.spin_of[iw, side, 0]
-            torque = ev.dydt[K.SPIN0 + k_spin] * model.spin_inertia[k_spin]
+            k_spin = model.arrays.contacts["spin"][iw, side, 0]
+            torque = ev.dydt[model.layout.spin0 + k_spin] * model.spin_inertia[k_spin]
             assert torque == pytest.approx(-axial, rel=1e-9, abs=1e-6)
             # the wheel's Y (on the rail, toward its field side) and Q (down on the rail)
             act = [k for k in range(n) if out[k, W.K_ACTIVE]]
@@ -299,7 +311,7 @@ def test_point_forces_follow_the_documented_physics(rail_condition):
         for side in range(2):
             n = call(W.wheel_contact, model, y, iw, side, buf, out)
             li = local_inputs(model, y, iw)
-            spin = y[K.SPIN0 + model.spin_of[iw, side]]
+            spin = y[model.layout.spin0 + model.arrays.contacts["spin"][iw, side]]
             for k in range(n):
                 if not out[k, W.K_ACTIVE]:
                     assert buf[k, F_PEN] <= 0.0 or out[k, W.K_N] == 0.0

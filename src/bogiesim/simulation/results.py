@@ -18,7 +18,13 @@ Layout (issue 5; more channels may be added, these names are stable):
   track axes, + toward +y: the right rail), ``/criteria/running_resistance``.
 
 Layout versions: 2 renamed ``guiding_force`` (layout 1) to ``track_shift_force`` (the same
-numbers); :func:`load_results` reads layout-1 files under the new names.
+numbers); :func:`load_results` reads layout-1 files under the new names. 3 (issue 11) added
+the bodies of a vehicle on two bogies (``carbody``, ``frame1``, ``frame2``, ``wheelset1`` ...
+``wheelset4``, ``axlebox1`` ... ``axlebox8``), the car body's ride accelerations
+``/ride/carbody/<point>/<lateral|vertical>`` and **static datasets**: not channels over time
+but tables of their own length (``/track/irregularity/<lateral|vertical>/{distance,
+value}``, the vehicle's tables ``/model/<table>/<field>``), marked with the attribute
+``static = 1``; a reader must not cut them to the length of ``/time``.
 
 Every dataset has a ``units`` attribute. Root attributes: ``scenario`` (the resolved scenario
 YAML), ``bogiesim_version``, ``layout_version``, ``status`` (``running`` while the run goes,
@@ -54,7 +60,7 @@ import yaml
 from bogiesim import __version__
 
 STATUSES = ("running", "completed", "derailed", "interrupted", "failed", "budget_exceeded")
-LAYOUT_VERSION = 2
+LAYOUT_VERSION = 3
 PARTIAL_SUFFIX = ".partial"
 
 BODIES = ("frame", "wheelset1", "wheelset2", "axlebox1", "axlebox2", "axlebox3", "axlebox4")
@@ -300,6 +306,23 @@ class ResultWriter:
         self._file.attrs["message"] = str(message)
         self._file.flush()
 
+    def write_static(
+        self, name: str, values, units: str, attrs: Mapping[str, Any] | None = None
+    ) -> None:
+        """Write a dataset that is not a channel over time (e.g. the track's irregularity
+        over distance), marked ``static``: it keeps its own length (and shape) when the file
+        is read; ``attrs``: more attributes of the dataset."""
+        self._check_open()
+        _check_channel_name(name)
+        if name in self._index:
+            raise ValueError(f"static dataset {name!r} is also a channel")
+        ds = self._file.create_dataset(name, data=np.asarray(values, dtype="f8"))
+        ds.attrs["units"] = str(units)
+        ds.attrs["static"] = 1
+        for k, v in (attrs or {}).items():
+            ds.attrs[k] = _attr_value(v)
+        self._file.flush()
+
     def set_solver_statistics(self, stats: Mapping[str, Any]) -> None:
         """Store solver statistics (``nfev``, ``method``, ...) as root attributes
         ``solver_<name>``."""
@@ -353,11 +376,19 @@ class Results(Mapping):
     ``res.units("bodies/frame/y")`` its units; ``res.attrs`` the root attributes.
     """
 
-    def __init__(self, data: dict, units: dict[str, str], attrs: dict, path: Path | None):
+    def __init__(
+        self,
+        data: dict,
+        units: dict[str, str],
+        attrs: dict,
+        path: Path | None,
+        static: frozenset[str] = frozenset(),
+    ):
         self._data = data
         self._units = units
         self.attrs = attrs
         self.path = path
+        self._static = static
 
     def __getitem__(self, key: str) -> Any:
         node: Any = self._data
@@ -386,8 +417,15 @@ class Results(Mapping):
 
     @property
     def channels(self) -> list[str]:
-        """All channel names (dataset paths without the leading /)."""
+        """All channel names (dataset paths without the leading /), static datasets
+        included."""
         return list(self._units)
+
+    @property
+    def static(self) -> list[str]:
+        """The names of the static datasets (not channels over time: the irregularity's
+        realisation, the vehicle's tables under ``model/``)."""
+        return sorted(self._static)
 
     @property
     def status(self) -> str:
@@ -428,6 +466,7 @@ def load_results(path: str | Path) -> Results:
     if not path.is_file():
         raise FileNotFoundError(f"result file {path} not found")
     arrays: dict[str, np.ndarray] = {}
+    static: dict[str, np.ndarray] = {}  # not channels over time: kept at their own length
     units: dict[str, str] = {}
     try:
         with h5py.File(path, "r") as f:
@@ -435,7 +474,7 @@ def load_results(path: str | Path) -> Results:
 
             def visit(name: str, obj) -> None:
                 if isinstance(obj, h5py.Dataset):
-                    arrays[name] = obj[()]
+                    (static if obj.attrs.get("static", 0) else arrays)[name] = obj[()]
                     units[name] = _decode(obj.attrs.get("units", ""))
 
             f.visititems(visit)
@@ -446,13 +485,13 @@ def load_results(path: str | Path) -> Results:
     _rename_old_channels(arrays, units, int(attrs.get("layout_version", 1)))
     n = min(a.shape[0] for a in arrays.values())
     data: dict = {}
-    for name, a in arrays.items():
+    for name, a in [*((k, v[:n]) for k, v in arrays.items()), *static.items()]:
         node = data
         parts = name.split("/")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
-        node[parts[-1]] = a[:n]
-    return Results(data, units, attrs, path)
+        node[parts[-1]] = a
+    return Results(data, units, attrs, path, frozenset(static))
 
 
 def _rename_old_channels(arrays: dict, units: dict, version: int) -> None:

@@ -40,15 +40,9 @@ from bogiesim.simulation import criteria
 from bogiesim.simulation.budget import Budget, BudgetExceeded, BudgetMeter, RecentStates
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
 from bogiesim.simulation.results import ResultWriter, standard_channels
-from bogiesim.vehicle.bogie import (
-    N_WHEELSETS,
-    REGIONS,
-    SIDES,
-    axlebox_dofs,
-    body_dofs,
-    spin_parts,
-    wheelset_name,
-)
+from bogiesim.vehicle import fields as vehicle_fields
+from bogiesim.vehicle.bogie import REGIONS, SIDES, spin_parts
+from bogiesim.vehicle.parameters import G_STANDARD
 
 METHODS: dict[str, type[integrate.OdeSolver]] = {
     "RK45": integrate.RK45,
@@ -95,11 +89,19 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
 
 
+def result_bodies(model: Model) -> tuple[str, ...]:
+    """The bodies of ``/bodies/<name>/<dof>``: those with degrees of freedom, then the
+    axleboxes (two per wheelset, derived from its motion)."""
+    boxes = tuple(f"axlebox{i + 1}" for i in range(2 * len(model.wheelsets)))
+    return model.layout.body_names + boxes
+
+
 def result_channels(model: Model) -> dict[str, str]:
     """The channels (name -> units) that :func:`sample_channels` fills for this model."""
-    ch = standard_channels(N_WHEELSETS, spin_parts(model.design))
-    for iw in range(N_WHEELSETS):
-        ws = wheelset_name(iw)
+    ch = standard_channels(
+        len(model.wheelsets), spin_parts(model.design), bodies=result_bodies(model)
+    )
+    for ws in model.wheelsets:
         for side in SIDES:
             for region in REGIONS:
                 for q, units in EXTRA_CONTACT_UNITS.items():
@@ -107,7 +109,89 @@ def result_channels(model: Model) -> dict[str, str]:
         ch[f"criteria/{ws}/lateral_displacement"] = "m"
     ch["criteria/friction_power"] = "W"
     ch["criteria/tgamma"] = "N"
+    for point in ride_points(model):
+        for direction in RIDE_DIRECTIONS:
+            ch[f"ride/carbody/{point}/{direction}"] = "m/s^2"
     return ch
+
+
+#: the car body's accelerations recorded for ride: lateral (+y) and vertical (+z, down)
+RIDE_DIRECTIONS = ("lateral", "vertical")
+
+
+def ride_points(model: Model) -> dict[str, float]:
+    """The car body's ride points, name -> x from its centre of mass [m]: ``centre`` and,
+    above each bogie centre, ``bogie1`` (leading), ``bogie2``; none for a car body without
+    degrees of freedom (the single bogie's, which follows the track)."""
+    if "carbody" not in model.layout.body_names:
+        return {}
+    frames = [b for b in model.topology.bodies if b.name.startswith("frame")]
+    carbody = model.topology.body("carbody")
+    points = {"centre": 0.0}
+    for i, f in enumerate(sorted(frames, key=lambda b: -b.x)):
+        points[f"bogie{i + 1}"] = f.x - carbody.x
+    return points
+
+
+def ride_accelerations(model: Model, ev: Evaluation) -> dict[str, float]:
+    """The car body's accelerations at its ride points [m/s^2]: the specific force (what an
+    accelerometer fixed to the car body reads: acceleration less gravity) in car-body axes,
+    the vertical one less the static 1 g. At the centre of mass it is the element forces
+    over the mass (``B_FX..B_FZ``); at x along the car body the angular accelerations add
+    α × (x, 0, 0) = (0, ψ̈ x, -θ̈ x) (relative to the car body's trajectory frame: the frame's
+    own yaw acceleration V² dκ/ds is left out, < 3e-4 rad/s² in curve_R250's run-out); into
+    the car body's axes by its small rotation θ: f - θ × f. In a steady curve the lateral
+    one is the uncompensated acceleration the car body's roll changes, + toward the
+    curve's centre."""
+    points = ride_points(model)
+    if not points:
+        return {}
+    lay, y, d = model.layout, ev.y, ev.dydt
+    row = model.arrays.body_rows["carbody"]
+    f0 = ev.bodies[row, K.B_FX : K.B_FZ + 1]
+    roll, pitch, yaw = (y[lay.position("carbody", q)] for q in ("roll", "pitch", "yaw"))
+    pitch_acc = d[lay.velocity("carbody", "pitch")]
+    yaw_acc = d[lay.velocity("carbody", "yaw")]
+    out = {}
+    for point, x in points.items():
+        fx, fy, fz = f0[0], f0[1] + yaw_acc * x, f0[2] - pitch_acc * x
+        lateral = fy - (yaw * fx - roll * fz)
+        vertical = fz - (roll * fy - pitch * fx) + G_STANDARD
+        out[f"ride/carbody/{point}/lateral"] = float(lateral)
+        out[f"ride/carbody/{point}/vertical"] = float(vertical)
+    return out
+
+
+def write_irregularities(writer: ResultWriter, track) -> None:
+    """The track's irregularities as the run used them (a spectrum's realisation or the
+    files, times their scale) into ``/track/irregularity/<lateral|vertical>/{distance,
+    value}`` [m], static datasets over distance."""
+    for direction in ("lateral", "vertical"):
+        data = track.irregularity_data(direction)
+        if data is None:
+            continue
+        distance, value = data
+        base = f"track/irregularity/{direction}"
+        writer.write_static(f"{base}/distance", distance, "m")
+        writer.write_static(f"{base}/value", track.irregularity_scale * np.asarray(value), "m")
+
+
+def write_vehicle_tables(writer: ResultWriter, model: Model) -> None:
+    """The vehicle the run simulated, as its kernel tables: ``/model/<table>/<field>``
+    (static datasets; units from the schema, ``bogiesim.vehicle.fields``), each with the
+    attribute ``rows`` naming its rows (bodies, elements, wheelsets)."""
+    arrays, topo = model.arrays, model.topology
+    rows = {
+        "bodies": [b.name for b in topo.bodies],
+        "springs": list(arrays.spring_names),
+        "contacts": list(topo.wheelsets),
+    }
+    for table, names in rows.items():
+        data = getattr(arrays, table)
+        for name, unit in vehicle_fields.units(table).items():
+            writer.write_static(
+                f"model/{table}/{name}", data[name], unit, attrs={"rows": ", ".join(names)}
+            )
 
 
 def flange_angle_max(model: Model) -> float:
@@ -125,15 +209,15 @@ def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, 
         "track/curvature": float(ev.totals[K.G_KAPPA]),
         "track/cant": float(model.track.cant(ev.totals[K.G_S])),
     }
-    bodies = body_dofs(y)
-    bodies.update(axlebox_dofs(y, model.vehicle.primary.semi_spacing))
+    lay = model.layout
+    bodies = lay.body_dofs(y)
+    bodies.update(lay.axlebox_dofs(y, model.topology.axlebox_semi_spacing))
     for body, dofs in bodies.items():
         for dof, val in dofs.items():
             out[f"bodies/{body}/{dof}"] = val
     parts = spin_parts(model.design)
     mu_flange = model.par[K.P_MU_FLANGE]
-    for iw in range(N_WHEELSETS):
-        ws = wheelset_name(iw)
+    for iw, ws in enumerate(model.wheelsets):
         for part in parts:
             out[f"spin/{ws}/{part}"] = float(y[model.layout.spin(iw, part)])
         for js, side in enumerate(SIDES):
@@ -156,6 +240,7 @@ def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, 
     out["criteria/running_resistance"] = float(ev.totals[K.G_RESIST])
     out["criteria/friction_power"] = float(ev.totals[K.G_POWER])
     out["criteria/tgamma"] = float(ev.contacts[..., K.C_TGAMMA].sum())
+    out.update(ride_accelerations(model, ev))
     return out
 
 
@@ -192,7 +277,7 @@ class _LiftWatch:
         lift = ev.wheels[:, :, K.W_LIFT]
         iw, js = np.unravel_index(np.argmax(lift), lift.shape)
         return (
-            f"{wheelset_name(iw)} {SIDES[js]} wheel lifted {lift[iw, js] * 1e3:.3f} mm "
+            f"{self.model.wheelsets[iw]} {SIDES[js]} wheel lifted {lift[iw, js] * 1e3:.3f} mm "
             f"(limit {self.limit * 1e3:g} mm) at t = {ev.t:.6f} s, "
             f"s = {ev.totals[K.G_S]:.3f} m"
         )
@@ -219,7 +304,7 @@ def chatter_text(model: Model, recent: RecentStates) -> str:
     touched = flags[:, iw, js].any(axis=0)
     regions = " and ".join(r for r, on in zip(REGIONS, touched, strict=True) if on)
     return (
-        f"{wheelset_name(iw)} {SIDES[js]} wheel switched its contact ({regions}) "
+        f"{model.wheelsets[iw]} {SIDES[js]} wheel switched its contact ({regions}) "
         f"{switches[iw, js]} times in {window}, at wheelset lateral displacement "
         f"{ylat[:, iw].min() * 1e3:.3f} to {ylat[:, iw].max() * 1e3:.3f} mm: a contact jump of "
         "the profiles (profiles.wheel, profiles.rail) or too tight a tolerance "
@@ -229,8 +314,8 @@ def chatter_text(model: Model, recent: RecentStates) -> str:
 
 def end_time(model: Model, requested: float) -> float:
     """The run's end time [s]: ``requested``, shortened so that the leading wheelset stays
-    on the track (its local track frame is a+ ahead of the bogie centre)."""
-    room = model.track.length - model.start_distance - model.vehicle.semi_wheelbase
+    on the track (it is ``model.topology.lead`` ahead of the vehicle reference)."""
+    room = model.track.length - model.start_distance - model.topology.lead
     return max(0.0, min(requested, room / model.speed))
 
 
@@ -304,6 +389,7 @@ def simulate(
     if times[-1] < t_end - 1e-12:
         times = np.append(times, t_end)
     lift = _LiftWatch(model, wheel_lift_stop)
+    lateral = [model.layout.position(w, "y") for w in model.wheelsets]
     status, message = "completed", f"reached t = {t_end:g} s"
     nsteps = 0
     n_samples = 0
@@ -334,7 +420,7 @@ def simulate(
             if not np.all(np.isfinite(y)):
                 status, message = "failed", f"non-finite state at t = {solver.t:.5g} s"
                 break
-            ylat = np.abs(y[[K.WS[0] + 1, K.WS[1] + 1]])
+            ylat = np.abs(y[lateral])
             if ylat.max() > lateral_stop:
                 status, message = (
                     "failed",
@@ -406,7 +492,7 @@ def run_scenario(
         raise ValueError(
             f"run: nothing to simulate (start at {rs.start_distance:g} m on a "
             f"{model.track.length:g} m track with the leading wheelset "
-            f"{model.vehicle.semi_wheelbase:g} m ahead)"
+            f"{model.topology.lead:g} m ahead)"
         )
     y0 = initial_state(model, rs.initial, start=rs.initial.start)
     beta_max = flange_angle_max(model)
@@ -416,6 +502,8 @@ def run_scenario(
         "bogiesim_version": __version__,
     }
     with ResultWriter(output, scenario.to_yaml(), result_channels(model), attrs=attrs) as w:
+        write_irregularities(w, model.track)
+        write_vehicle_tables(w, model)
         result = simulate(
             model,
             y0,

@@ -30,11 +30,14 @@ import numpy as np
 
 from bogiesim.scenario import CurveSection, RunScenario, TangentSection, TransitionSection
 from bogiesim.textfiles import read_text
+from bogiesim.track.irregularity import track_irregularities
 
 #: distance between the rail centres for standard gauge [m] (EN 13803, cant reference)
 RAIL_CENTRE_DISTANCE = 1.5
 #: standard gravity [m/s^2]
 G_STANDARD = 9.80665
+#: a spectrum's realisation extends this far beyond both ends of the track [m]
+SPECTRUM_MARGIN = 50.0
 
 
 class TrackTable(NamedTuple):
@@ -47,6 +50,22 @@ class TrackTable(NamedTuple):
     cant_angle: np.ndarray
     lat_irr: np.ndarray
     vert_irr: np.ndarray
+    heading: np.ndarray  # [rad] ∫κ ds from s0 (exact for κ linear between grid points)
+    offset: np.ndarray  # [m] ∫θ ds from s0, the centreline's lateral offset (small angles)
+
+
+def centreline_integrals(curvature: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Heading θ_i [rad] and lateral offset Y_i [m] at the grid points of a curvature table
+    ``curvature`` [1/m] with spacing ``ds`` [m], from θ_0 = Y_0 = 0: the exact integrals of
+    the curvature interpolated linearly between grid points, θ' = κ, Y' = θ (the small-angle
+    centreline; :func:`bogiesim.track._track_kernel.heading_at` evaluates them between
+    grid points)."""
+    k = np.asarray(curvature, dtype=float)
+    dth = 0.5 * ds * (k[:-1] + k[1:])
+    heading = np.concatenate(([0.0], np.cumsum(dth)))
+    dy = heading[:-1] * ds + ds * ds * (2.0 * k[:-1] + k[1:]) / 6.0
+    offset = np.concatenate(([0.0], np.cumsum(dy)))
+    return heading, offset
 
 
 def read_irregularity(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -177,13 +196,21 @@ class Track:
 
     @classmethod
     def from_scenario(cls, scenario: RunScenario) -> Track:
-        """Track of a ``run`` scenario, with its irregularity files."""
+        """Track of a ``run`` scenario, with its irregularity files or the realisation of its
+        spectrum (:func:`bogiesim.track.irregularity.track_irregularities`, on a 5 cm grid
+        from 50 m before the track to 50 m after it, where a vehicle's wheelsets may be)."""
         irr = scenario.irregularities
+        lateral = read_irregularity(irr.lateral) if irr.lateral else None
+        vertical = read_irregularity(irr.vertical) if irr.vertical else None
+        if irr.spectrum is not None:
+            length = sum(s.length for s in scenario.track)
+            drawn = track_irregularities(
+                irr.spectrum, irr.seed, (irr.wavelength_min, irr.wavelength_max),
+                -SPECTRUM_MARGIN, length + SPECTRUM_MARGIN,
+            )  # fmt: skip
+            lateral, vertical = drawn["lateral"], drawn["vertical"]
         return cls.from_sections(
-            scenario.track,
-            lateral=read_irregularity(irr.lateral) if irr.lateral else None,
-            vertical=read_irregularity(irr.vertical) if irr.vertical else None,
-            irregularity_scale=irr.scale,
+            scenario.track, lateral=lateral, vertical=vertical, irregularity_scale=irr.scale
         )
 
     # ------------------------------------------------------------------ geometry
@@ -244,6 +271,16 @@ class Track:
         phi = self.cant_angle(s)
         return speed**2 * self.curvature(s) * np.cos(phi) - G_STANDARD * np.sin(phi)
 
+    @property
+    def irregularity_scale(self) -> float:
+        """The factor on both irregularities [-]."""
+        return self._irr_scale
+
+    def irregularity_data(self, direction: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """The irregularity as given (distance [m], value [m], before the scale), of
+        ``direction`` lateral | vertical, or None."""
+        return self._lateral if direction == "lateral" else self._vertical
+
     def lateral_irregularity(self, s) -> np.ndarray:
         """Lateral displacement of the track centreline toward +y [m] (0 without a file and
         outside the file's distance range)."""
@@ -278,11 +315,15 @@ class Track:
             raise ValueError(f"margin must be >= 0, got {margin!r}")
         n = int(np.ceil((self.length + 2 * margin) / ds)) + 1
         s = -margin + ds * np.arange(n)
+        kappa = np.ascontiguousarray(self.curvature(s))
+        heading, offset = centreline_integrals(kappa, ds)
         return TrackTable(
             float(-margin),
             float(ds),
-            np.ascontiguousarray(self.curvature(s)),
+            kappa,
             np.ascontiguousarray(self.cant_angle(s)),
             np.ascontiguousarray(self.lateral_irregularity(s)),
             np.ascontiguousarray(self.vertical_irregularity(s)),
+            heading,
+            offset,
         )
