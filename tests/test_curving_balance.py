@@ -111,13 +111,11 @@ def test_roll_moment_balance_of_the_wheel_loads(steady):
     # the neglected arms of the lateral contact forces: 5 mm × Σ|F_y| (300 N m, 1 % of M_Q)
     assert abs(balance) < 0.005 * sum_fy
     # each term matters (the issue: a reversed car-body load transfer passed the
-    # steady-curve tests): all but the secondary's exceed the tolerance; the secondary's
-    # (150 N m) is below it, so every
-    # term, the secondary's included, must also be one the balance needs: leaving it out
-    # leaves a larger residual (measured: -12 N m with it, -160 N m without)
-    for name in ("bogie", "carbody", "gyroscopic"):
-        assert abs(ext[name]) > 0.005 * sum_fy, name
+    # steady-curve tests): each exceeds the tolerance (from the held start the secondary's is
+    # 1074 N m; from the settled start 149 N m, below it), and each is one the balance
+    # needs: leaving it out leaves a larger residual
     for name in ("bogie", "carbody", "secondary", "gyroscopic"):
+        assert abs(ext[name]) > 0.005 * sum_fy, name
         assert abs(balance - ext[name]) > abs(balance), name
 
 

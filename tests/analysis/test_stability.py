@@ -373,12 +373,13 @@ def _lateral(eigenvalue: complex, shape, dof: str) -> st.Mode:
 
 
 @pytest.mark.parametrize("other_real", [-0.5, 0.5])
-def test_an_unstable_mode_beside_a_damped_kinematic_mode_is_named(other_real):
+def test_an_unstable_mode_beside_a_damped_kinematic_mode_sets_the_critical_speed(other_real):
     """A kinematic mode (λ = V (-0.3 + 1j), ζ = 0.29 at every speed) followed to 10 m/s
     stays damped; a second lateral mode of another shape (MAC 0 to it) at 5 Hz, damped below
-    10 m/s, is unstable at 10 m/s (Re λ = +0.5 1/s) or not (-0.5): only the unstable one is
-    named in the note, with its speed (what a kinematic mode that veered into a car-body mode
-    would leave)."""
+    10 m/s, is unstable at 10 m/s (Re λ = +0.5 1/s) or not (-0.5). What a kinematic mode
+    that veered into a car-body mode leaves: the model loses stability where the other mode
+    crosses ζ = 0, here 7.5 m/s by linear interpolation (ζ = ±0.5/|λ| at 5 and 10 m/s), and
+    the note says which mode that is."""
     analyses = [
         _synthetic_analysis(v, [_lateral(v * (-0.3 + 1j), [1, 0], "wheelset1.y"),
                                 _lateral(complex(other_real if v == 10.0 else -0.5, 31.4),
@@ -386,10 +387,13 @@ def test_an_unstable_mode_beside_a_damped_kinematic_mode_is_named(other_real):
         for v in (1.0, 2.0, 5.0, 10.0)
     ]  # fmt: skip
     sweep = st.assemble_sweep("tangent", "synthetic", [10.0], analyses, refine=False)
-    assert sweep.critical_speed is None and len(sweep.kinematic) == 4
-    assert sweep.note.startswith("the kinematic mode stays damped up to 10 m/s")
+    assert len(sweep.kinematic) == 4
     if other_real > 0.0:
-        assert f"{st.OTHER_UNSTABLE} at 10 m/s (5.00 Hz" in sweep.note
-        assert "frame.y" in sweep.note
+        assert sweep.critical_speed == pytest.approx(7.5, rel=1e-12)
+        assert sweep.critical_mode.dominant_dof == "frame.y"
+        assert sweep.note.startswith(f"{st.OTHER_UNSTABLE} (5.00 Hz, frame.y)")
+        assert "the kinematic mode stays damped up to 10 m/s" in sweep.note
     else:
+        assert sweep.critical_speed is None
+        assert sweep.note.startswith("the kinematic mode stays damped up to 10 m/s")
         assert st.OTHER_UNSTABLE not in sweep.note

@@ -73,8 +73,9 @@ KINEMATIC_TOLERANCE = 0.1
 KINEMATIC_MAX_DAMPING = 1.0 / math.sqrt(2.0)
 #: MAC below which a mode counts as lost when followed from one speed to the next
 MAC_LOST = 0.5
-#: the note's words when another lateral mode is unstable below the critical speed
-OTHER_UNSTABLE = "a lateral mode other than the followed kinematic one is unstable"
+#: the note's first words when the critical speed is that of a lateral mode other than
+#: the followed kinematic one (:func:`_least_damped_crossing`)
+OTHER_UNSTABLE = "critical speed from the least-damped lateral mode"
 #: finite-difference steps: positions [m, rad], rates [m/s, rad/s], spin rates [rad/s]
 POSITION_STEP = 1e-6
 RATE_STEP = 1e-5
@@ -668,32 +669,67 @@ def assemble_sweep(
         sweep.kinematic[v] = mode
         current, current_speed = mode, v
     _critical_speed(sweep, scenario, vehicle, refine)
-    _note_other_unstable_mode(sweep)
+    _least_damped_crossing(sweep, scenario, vehicle, refine)
     return sweep
 
 
-def _note_other_unstable_mode(sweep: LinearSweep) -> None:
-    """Say so in the note when an oscillatory lateral mode other than the followed kinematic
-    one is unstable at a ladder speed below the critical speed (or without one): the
-    kinematic mode may have veered into another (a full vehicle's bogie kinematic mode
-    meets the car body's sway modes near 1 Hz), and that speed bounds the critical one."""
+def least_damped_lateral(analysis: LinearAnalysis) -> Mode | None:
+    """The oscillatory, non-rigid lateral mode of ``analysis`` with the smallest damping
+    ratio, or None."""
+    modes = [m for m in analysis.modes if m.oscillatory and not m.rigid and m.group == "lateral"]
+    return min(modes, key=lambda m: m.damping_ratio) if modes else None
+
+
+def _least_damped_crossing(sweep: LinearSweep, scenario, vehicle, refine: bool) -> None:
+    """Lower the critical speed to where the least-damped oscillatory lateral mode first
+    crosses zero damping, if that is below the followed kinematic mode's crossing.
+
+    The followed mode can veer away from the mode that goes unstable: a full vehicle's rear
+    bogie kinematic mode meets the car body's sway mode (about 1 Hz) at low speed and the
+    shape-following stays on the sway mode, which remains damped, while the bogie's hunting
+    mode goes unstable. The loss of stability is the first speed at which any such mode
+    has ζ ≤ 0, whatever it was followed from (the minimum of continuous damping ratios is
+    continuous, so the crossing is refined like the followed one).
+    """
     limit = sweep.critical_speed if sweep.critical_speed is not None else math.inf
     top = float(max(sweep.speeds))
-    for v in sorted(sweep.analyses):
-        if v >= limit or v > top + 1e-9:
+    ladder = [v for v in sorted(sweep.analyses) if v >= REFERENCE_SPEEDS[0] and v <= top + 1e-9]
+    zeta = {}
+    for v in ladder:
+        m = least_damped_lateral(sweep.analyses[v])
+        zeta[v] = m.damping_ratio if m is not None else math.inf
+    for va, vb in zip(ladder[:-1], ladder[1:], strict=True):
+        if vb >= limit:
             return
-        followed = sweep.kinematic.get(v)
-        for m in sweep.analyses[v].modes:
-            if m is followed or m.rigid or not m.oscillatory or m.group != "lateral":
-                continue
-            if m.damping_ratio < 0.0:
-                other = (
-                    f"{OTHER_UNSTABLE} at {v:g} m/s ({m.frequency:.2f} Hz, "
-                    f"zeta {m.damping_ratio:.4f}, {m.dominant_dof}): the kinematic mode may "
-                    "have veered into another mode; see eigen.csv"
-                )
-                sweep.note = f"{sweep.note}; {other}" if sweep.note else other
-                return
+        if zeta[va] > 0.0 >= zeta[vb]:
+            break
+    else:
+        return
+    followed = sweep.kinematic.get(vb)
+    veered = least_damped_lateral(sweep.analyses[vb])
+    if followed is not None and veered is followed:
+        return  # the followed mode itself: _critical_speed found it
+    if refine and scenario is not None:
+        vc = brentq(
+            lambda v: least_damped_lateral(linearise(scenario, v, vehicle=vehicle)).damping_ratio,
+            va, vb, xtol=0.01,
+        )  # fmt: skip
+        sweep.critical_analysis = linearise(scenario, vc, vehicle=vehicle)
+        mode = least_damped_lateral(sweep.critical_analysis)
+    else:
+        za, zb = zeta[va], zeta[vb]
+        vc = va + za * (vb - va) / (za - zb)
+        mode, sweep.critical_analysis = veered, None
+    before = (
+        f"the followed kinematic mode crosses at {sweep.critical_speed:.2f} m/s"
+        if sweep.critical_speed is not None
+        else sweep.note or "the followed kinematic mode stays damped"
+    )
+    sweep.critical_speed, sweep.critical_mode = float(vc), mode
+    sweep.note = (
+        f"{OTHER_UNSTABLE} ({mode.frequency:.2f} Hz, "
+        f"{mode.dominant_dof}), which goes unstable first; {before}"
+    )
 
 
 def _critical_speed(sweep: LinearSweep, scenario, vehicle, refine: bool) -> None:

@@ -367,7 +367,7 @@ def _report(s: dict, out: Path) -> None:
               f"{fmt(b['hunting_frequency_Hz'], 'Hz')}, kinematic wavelength "
               f"{fmt(b['kinematic_wavelength_m'], 'm')}")  # fmt: skip
         if OTHER_UNSTABLE in b["note"]:
-            print(f"    warning: {b['note']}")
+            print(f"    note: {b['note']}")
         if not b["kinematic_mode"]:
             m = b["least_damped_lateral_mode"]
             print(f"    no kinematic mode; least-damped lateral mode {m['frequency_Hz']:.2f} Hz, "
