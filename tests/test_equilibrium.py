@@ -147,7 +147,10 @@ def test_every_shipped_run_scenario_is_swept():
         "curve_R250", "curve_R250_tks_solid", "curve_R250_pks_solid",
         "curve_R250_tks_independent", "straight_disturbance",
     }  # fmt: skip
-    full_vehicle = {"vehicle_curve_R250", "vehicle_straight_irregular"}
+    # vehicle_straight_disturbance: perfect straight track, the same start everywhere; run
+    # whole by tests/test_regression.py
+    full_vehicle = {"vehicle_curve_R250", "vehicle_straight_irregular",
+                    "vehicle_straight_disturbance"}  # fmt: skip
     runs = {p.stem for p in SCENARIOS.glob("*.yaml") if load_scenario(p).type == "run"}
     assert runs - full_vehicle == swept | {"curve_R250_pks_independent"}
     same = [
