@@ -1,0 +1,604 @@
+"""numba kernels of the elastic-strip normal contact (non-Hertzian, multi-patch, conformal).
+
+The model (``docs/contact_mechanics.md``, "Elastic strips"):
+
+- **Strips fixed in the wheel.** The wheel profile is cut into strips on a grid fixed in the
+  profile coordinate s: cells of ``ds0`` in s, each split into ``m`` strips of equal s-width so
+  that the strip's width along the profile (arc length) is about ``wfine`` where the profile is
+  steep (|F'| >= 0.3: flange root and face, where patches are narrow) and about ``ds0`` on the
+  tread (|F'| <= 0.1). The grid depends on the wheel profile only, never on the pose, so every
+  strip quantity is a continuous function of the pose.
+- **Rigid overlap per strip.** At the trace-line point of each strip (the contact locus,
+  :mod:`._search_kernel`) the normal overlap d of the undeformed surfaces and the relative
+  curvature A of the gap along the rolling direction e_x (the wheel's normal curvature along
+  e_x by Euler's formula, so that yaw is included; the rail is straight along x) and B across
+  (along the profile, wheel plus rail) are evaluated.
+- **Semi-elliptic pressure along each strip** (the semi-Hertzian assumption of Kik &
+  Piotrowski, Vehicle System Dynamics 46 (2008) 27-48): p(x) = q sqrt(1 - (x - x_c)²/L²), with
+  the peak q and the half-length L tied by the local Hertz relation q = κ A E* L, where κ(B/A)
+  is the value of p0/(a A E*) of the Hertz ellipse of the same curvature ratio (κ = 1 for a
+  line contact, B <= 0: a conformal strip, 4/π for a circle). For a Hertz patch every strip
+  of the exact Hertz solution satisfies this relation, which makes the model exact in the
+  Hertz limit.
+- **Elastic coupling across the strips** (no virtual penetration, no per-patch constant): the
+  strip loads Q_j = (π/2) q_j L_j [N/m] solve the complementarity problem
+  u_j = Σ_k G_jk(Q_k) = d_j where Q_j > 0, u_j >= d_j where Q_j = 0, with u_j the normal
+  displacement at the centre of strip j (Boussinesq half-space: a semi-elliptic line load of
+  half-length L_k, integrated over the width of strip k; tables of
+  :func:`bogiesim.contact.strips.strip_tables`), scaled by n_j·n_k (the strips of a curved
+  patch are not coplanar) and faded out between ``TAPER_D0`` and ``TAPER_D1`` of distance
+  (tread and flange patches 30 mm apart on faces 1.2 rad apart are not one half-space). Solved
+  by a semi-smooth Newton method on each group of coupled strips. Patches appear, grow, merge
+  and split as strips enter and leave the active set: nothing jumps.
+
+Frames and signs: ``docs/architecture.md``. Imports: numpy/numba/math and other kernels only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bogiesim._numba import jit, jit_inline
+from bogiesim.contact._search_kernel import _pose_terms, _strip_gap
+from bogiesim.contact.fields import (
+    F_A,
+    F_B,
+    F_GAMMA,
+    F_GAP,
+    F_KR,
+    F_KW,
+    F_NX,
+    F_NY,
+    F_NZ,
+    F_PEN,
+    F_R,
+    F_REGION,
+    F_S,
+    F_THETA,
+    F_U,
+    F_X,
+    F_Y,
+    F_YTRACK,
+    F_Z,
+    NFIELDS,
+    REGION_FLANGE,
+    REGION_TREAD,
+    WR_D,
+    WR_R0,
+    WR_SHI,
+    WR_SIDE,
+    WR_SLO,
+    WR_SSPLIT,
+    WR_YRAIL,
+)
+from bogiesim.profiles._profile_kernel import profile_eval
+
+# --- columns of a strip row: the search fields F_* first, then these ----------------------
+S_W = NFIELDS  # strip width along the wheel profile (arc length) [m]
+S_A = NFIELDS + 1  # gap curvature constants along e_x and across, with yaw [1/m]
+S_B = NFIELDS + 2
+S_KAPPA = NFIELDS + 3  # kappa(B/A) = q / (L A E*) [-]
+S_Q = NFIELDS + 4  # strip load per unit width [N/m] (solution)
+S_L = NFIELDS + 5  # half-length of the strip's pressure along x [m] (solution)
+S_U = NFIELDS + 6  # elastic displacement at the strip centre [m] (solution)
+NS = NFIELDS + 7
+
+#: most strips in overlap per wheel (a 25 mm wide conformal patch at 0.5 mm: 50)
+MAXSTRIPS = 192
+#: most strip subdivisions of one cell
+MAXSUB = 32
+#: vertical gap [m] below which a subdivided cell is resolved into its strips: the vertical gap
+#: along the trace line curves at most ~3200 1/m on the S1002/UIC60 flange (relative profile
+#: curvature 160 1/m times (1 + F'^2)^1.5 at 70 deg), so a 1 mm cell whose end gaps exceed
+#: 0.5 mm cannot dip into overlap in between (the dip is at most 3200/8 (1 mm)^2 = 0.4 mm)
+SELECT_GAP = 5.0e-4
+#: the elastic coupling of two strips is faded out from TAPER_D0 to TAPER_D1 of distance [m]
+TAPER_D0 = 0.015
+TAPER_D1 = 0.025
+#: steepness |F'| below which strips are ds0 wide, above which wfine wide
+_FLAT, _STEEP = 0.1, 0.3
+
+
+@jit_inline
+def _subdivisions(dF, ds0, wfine):
+    """Number of strips of a cell of ``ds0`` in s where the profile slope is ``dF``."""
+    wn = math.sqrt(1.0 + dF * dF)
+    f = (abs(dF) - _FLAT) / (_STEEP - _FLAT)
+    f = min(1.0, max(0.0, f))
+    target = ds0 + f * (wfine - ds0)
+    m = int(math.ceil(ds0 * wn / (1.05 * target)))  # 5 % slack: a flat cell stays whole
+    return min(MAXSUB, max(1, m))
+
+
+@jit_inline
+def _kappa(A, B, tab):
+    """kappa = p0 / (a A E*) [-] of the Hertz ellipse with curvature constants A > 0 and B.
+
+    The local relation q = kappa A E* L between the peak and the half-length of a strip's
+    pressure (module docstring): 1 for a line contact (B/A -> 0, and for B <= 0, a conformal
+    strip), 4/pi for a circle, growing as sqrt(B/A) as the patch narrows laterally. From the
+    table of ``strips.StripTables`` (kappa sqrt(1 - t) on t = r/(1 + r), r = B/A).
+    """
+    if not B > 0.0:
+        return 1.0
+    r = B / A
+    t = r / (1.0 + r)
+    x = t * tab.kscale
+    i = int(x)
+    if i >= tab.kappa.size - 1:
+        return tab.kappa[tab.kappa.size - 1] / math.sqrt(1.0 - t)
+    f = x - i
+    return (tab.kappa[i] + f * (tab.kappa[i + 1] - tab.kappa[i])) / math.sqrt(1.0 - t)
+
+
+@jit_inline
+def _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab, out):
+    """Fill a strip row (``F_*`` at the trace-line point of ``s``, then ``S_W, S_A, S_B,
+    S_KAPPA``) for a strip of s-width ``h``; the same quantities as the contact search's
+    ``_fill_point`` (normal, curvatures, penetration along the normal), plus the gap
+    curvature constants with yaw.
+
+    A and B by Euler's formula for the wheel's normal curvature along a tangent direction t:
+    k(t) = k_c (t.e_c)^2 + k_p (t.e_p)^2, with the circumferential curvature k_c = 1/(r wn)
+    (Meusnier) and the profile curvature k_p along the principal directions e_c
+    (circumferential) and e_p (along the profile) at angle theta on the wheel, turned by roll
+    and yaw; t = t1 (e_x made tangent; on the trace line e_x is tangent) for A, t2 = n x t1
+    for B, to which the rail adds its profile curvature (the rail is straight along x).
+    Without yaw t1 = e_c and A = k_c/2 = cos(gamma_w)/(2 r), the classical value.
+    """
+    side = wr[WR_SIDE]
+    gap, F, dF, ddF, r, st, ct, tx, ty, tz, u, dhr, ddhr = _strip_gap(
+        wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca
+    )
+    wn = math.sqrt(1.0 + dF * dF)
+    iwn = 1.0 / wn
+    # normal force direction on the wheel (minus the wheel's outward normal), track axes
+    nx, ny, nz = st * iwn, -side * dF * iwn, ct * iwn
+    my = ny * cr - nz * sr
+    fz = -(ny * sr + nz * cr)
+    fx = -(nx * cy - my * sy)
+    fy = -(nx * sy + my * cy)
+    dy = side * wr[WR_D]
+    out[F_X] = tx + dy * cr * sy
+    out[F_Y] = ty - dy * cr * cy
+    out[F_Z] = tz - dy * sr
+    out[F_NX] = fx
+    out[F_NY] = fy
+    out[F_NZ] = fz
+    out[F_S] = s
+    out[F_U] = u
+    out[F_YTRACK] = y_ws + ty
+    out[F_GAMMA] = math.atan2(-side * fy, -fz)
+    out[F_R] = r
+    out[F_GAP] = gap
+    rs = 1.0 + dhr * dhr
+    out[F_PEN] = -gap / math.sqrt(rs)
+    kw = -ddF * iwn * iwn * iwn
+    kr = ddhr / (rs * math.sqrt(rs))
+    out[F_KW] = kw
+    out[F_KR] = kr
+    out[F_A] = 0.5 * iwn / r
+    out[F_B] = 0.5 * (kw + kr)
+    out[F_THETA] = math.atan2(st, ct)
+    out[F_REGION] = REGION_FLANGE if s <= wr[WR_SSPLIT] else REGION_TREAD
+    # principal directions in wheelset axes, then roll about x and yaw about z
+    ecx, ecz = ct, -st
+    epx, epy, epz = dF * st * iwn, side * iwn, dF * ct * iwn
+    qy, qz = -ecz * sr, ecz * cr
+    ecx, ecy, ecz = ecx * cy - qy * sy, ecx * sy + qy * cy, qz
+    qy, qz = epy * cr - epz * sr, epy * sr + epz * cr
+    epx, epy, epz = epx * cy - qy * sy, epx * sy + qy * cy, qz
+    # t1 = e_x made tangent, t2 = n x t1 (the normal force direction n = (fx, fy, fz))
+    t1x, t1y, t1z = 1.0 - fx * fx, -fx * fy, -fx * fz
+    itn = 1.0 / math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x, t1y, t1z = t1x * itn, t1y * itn, t1z * itn
+    t2x, t2y, t2z = fy * t1z - fz * t1y, fz * t1x - fx * t1z, fx * t1y - fy * t1x
+    kc = iwn / r
+    c1 = t1x * ecx + t1y * ecy + t1z * ecz
+    p1 = t1x * epx + t1y * epy + t1z * epz
+    c2 = t2x * ecx + t2y * ecy + t2z * ecz
+    p2 = t2x * epx + t2y * epy + t2z * epz
+    A = 0.5 * (kc * c1 * c1 + kw * p1 * p1)
+    B = 0.5 * (kc * c2 * c2 + kw * p2 * p2 + kr)
+    out[S_W] = h * wn
+    out[S_A] = A
+    out[S_B] = B
+    out[S_KAPPA] = _kappa(A, B, tab)
+    out[S_Q] = 0.0
+    out[S_L] = 0.0
+    out[S_U] = 0.0
+
+
+@jit
+def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows):
+    """Strips in overlap of one wheel at a pose; returns (n, tread_gap).
+
+    Fills ``rows[:n]`` (:func:`_strip_row`) for every strip of the fixed grid (module
+    docstring) whose undeformed surfaces overlap, ordered by s (at most MAXSTRIPS: the rest
+    are dropped, from the flange end). ``tread_gap`` is the smallest vertical gap [m] over the
+    tread-region strips evaluated (s > s_split; +inf if none), for the wheel-lift criterion.
+    """
+    cr, sr, cy, sy, rho, sa, ca = _pose_terms(roll, yaw)
+    side = wr[WR_SIDE]
+    rail_end = rail.x0 + (rail.f.size - 1) * rail.dx
+    s_mid = wr[WR_YRAIL] - wr[WR_D] - side * y_ws
+    margin = 0.003 + abs(wr[WR_R0] * roll)
+    s_lo = max(wr[WR_SLO], s_mid + rail.x0 - margin)
+    s_hi = min(wr[WR_SHI], s_mid + rail_end + margin)
+    x0 = wheel.x0  # cells are counted from the wheel table's start: fixed in the profile
+    k0 = int(math.floor((s_lo - x0) / ds0))
+    k1 = int(math.ceil((s_hi - x0) / ds0))
+    s_split = wr[WR_SSPLIT]
+    n = 0
+    tread_gap = np.inf
+    g_prev = 0.0
+    have_prev = False
+    for k in range(k0, k1):
+        sa_ = x0 + k * ds0
+        sb_ = sa_ + ds0
+        dFm = profile_eval(wheel.x0, wheel.dx, wheel.f, wheel.df, wheel.ddf, sa_ + 0.5 * ds0)[1]
+        m = _subdivisions(dFm, ds0, wfine)
+        if m > 1:
+            # a subdivided cell is resolved only where its end gaps come close (SELECT_GAP)
+            if have_prev:
+                ga = g_prev
+            else:
+                ga = _strip_gap(wheel, rail, wr, sa_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
+            gb = _strip_gap(wheel, rail, wr, sb_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
+            g_prev = gb
+            have_prev = True
+            if min(ga, gb) > SELECT_GAP:
+                if sa_ > s_split:
+                    tread_gap = min(tread_gap, ga, gb)
+                continue
+        else:
+            have_prev = False
+        h = ds0 / m
+        for i in range(m):
+            s = sa_ + (i + 0.5) * h
+            g = _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
+            if s > s_split and g < tread_gap:
+                tread_gap = g
+            if g >= 0.0 or n >= MAXSTRIPS:
+                continue
+            _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab,
+                       rows[n])  # fmt: skip
+            n += 1
+    return n, tread_gap
+
+
+# ------------------------------------------------------------------ the elastic coupling
+@jit_inline
+def _kernel_pair(z, tab):
+    """K1(z) and z k(z) for z >= 0 from the strip-kernel table (``strips.StripTables``).
+
+    k(z) = (2/pi) int_{-1}^{1} sqrt(1 - t^2) / sqrt(t^2 + z^2) dt is the centre-line
+    displacement (times pi E* L / Q) of a semi-elliptic line load of half-length L at lateral
+    distance z L; K1 = int_0^z k. The table is uniform in t = z / (1 + z); beyond it the
+    asymptotes K1 = ln z + c + 1/(16 z^2), z k = 1 - 1/(8 z^2).
+    """
+    if z >= tab.z_max:
+        iz2 = 1.0 / (z * z)
+        return math.log(z) + tab.c_inf + iz2 / 16.0, 1.0 - iz2 / 8.0
+    t = z / (1.0 + z) * tab.scale
+    i = int(t)
+    f = t - i
+    return (
+        tab.k1[i] + f * (tab.k1[i + 1] - tab.k1[i]),
+        tab.zk[i] + f * (tab.zk[i + 1] - tab.zk[i]),
+    )
+
+
+@jit_inline
+def _taper(D):
+    """Fade of the elastic coupling with distance D [m]: 1 below TAPER_D0, 0 above TAPER_D1."""
+    if D <= TAPER_D0:
+        return 1.0
+    if D >= TAPER_D1:
+        return 0.0
+    t = (D - TAPER_D0) / (TAPER_D1 - TAPER_D0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+@jit
+def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian):
+    """Displacements U[a] = sum_b G_ab(Q_b) of strips i0..i0+n-1 and (optionally) the
+    Jacobian J[a, b] = dG_ab/dQ_b. D, F: distances [m] and coupling factors (taper n.n)."""
+    inv = 1.0 / (math.pi * estar)
+    for a in range(n):
+        U[a] = 0.0
+    for b in range(n):
+        qb = Q[b]
+        if qb <= 0.0 and not with_jacobian:
+            continue
+        # an unloaded strip's Jacobian column is taken at a small reference load (the self
+        # term's derivative is infinite at zero load: G ~ Q ln(1/Q))
+        Lb = math.sqrt(cq[b] * (qb if qb > 0.0 else qref[b]))
+        hw = 0.5 * rows[i0 + b, S_W]
+        iL = 1.0 / Lb
+        for a in range(n):
+            f = F[a, b]
+            if f == 0.0:
+                if with_jacobian:
+                    J[a, b] = 0.0
+                continue
+            if a == b:
+                k1p, zkp = _kernel_pair(hw * iL, tab)
+                kdiff = 2.0 * k1p
+                zdiff = 2.0 * zkp
+            else:
+                Dab = D[a, b]
+                k1p, zkp = _kernel_pair((Dab + hw) * iL, tab)
+                k1m, zkm = _kernel_pair((Dab - hw) * iL, tab)
+                kdiff = k1p - k1m
+                zdiff = zkp - zkm
+            if qb > 0.0:
+                U[a] += f * inv * qb * kdiff
+            if with_jacobian:
+                J[a, b] = f * inv * (kdiff - 0.5 * zdiff)
+
+
+@jit
+def _lu_solve(M, b, n):
+    """Solve M[:n, :n] x = b[:n] in place (Gaussian elimination, partial pivoting)."""
+    for c in range(n):
+        p = c
+        mx = abs(M[c, c])
+        for r in range(c + 1, n):
+            v = abs(M[r, c])
+            if v > mx:
+                mx = v
+                p = r
+        if p != c:
+            for k in range(n):
+                t = M[c, k]
+                M[c, k] = M[p, k]
+                M[p, k] = t
+            t = b[c]
+            b[c] = b[p]
+            b[p] = t
+        inv = 1.0 / M[c, c]
+        for r in range(c + 1, n):
+            f = M[r, c] * inv
+            if f != 0.0:
+                for k in range(c + 1, n):
+                    M[r, k] -= f * M[c, k]
+                b[r] -= f * b[c]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for k in range(r + 1, n):
+            s -= M[r, k] * b[k]
+        b[r] = s / M[r, r]
+
+
+#: convergence of the strip solve: overlap residual [m] and Newton iterations
+_TOL_U = 1e-11
+_MAXIT = 60
+
+
+@jit
+def _solve_group(rows, i0, n, estar, tab):
+    """Strip loads of one group of coupled strips i0..i0+n-1 (semi-smooth Newton).
+
+    Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, E* r) = 0 and solved
+    by Newton on the active set (strips with Q > E* r), with the step shortened so that no
+    active load turns negative in one go (a load that would is set to zero and the strip
+    released; one whose residual opens, r < 0, is taken in). Returns the iterations used.
+    """
+    D = np.empty((n, n))
+    F = np.empty((n, n))
+    for a in range(n):
+        ra = rows[i0 + a]
+        for b in range(n):
+            rb = rows[i0 + b]
+            dx = ra[0] - rb[0]
+            dy = ra[1] - rb[1]
+            dz = ra[2] - rb[2]
+            Dab = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if a != b:
+                # neighbours never closer than half their widths (centre-line collocation)
+                Dab = max(Dab, 0.5 * (ra[S_W] + rb[S_W]))
+            D[a, b] = Dab
+            nn = ra[F_NX] * rb[F_NX] + ra[F_NY] * rb[F_NY] + ra[F_NZ] * rb[F_NZ]
+            F[a, b] = _taper(Dab) * max(nn, 0.0)
+    cq = np.empty(n)
+    Q = np.empty(n)
+    qref = np.empty(n)
+    d = np.empty(n)
+    for a in range(n):
+        r = rows[i0 + a]
+        cq[a] = 2.0 / (math.pi * r[S_KAPPA] * r[S_A] * estar)  # L^2 = cq Q
+        d[a] = r[F_PEN]  # normal overlap of the undeformed surfaces [m]
+        # start: a share of the load of the strip as a line contact of its own rigid-overlap
+        # length L = sqrt(d / A)
+        L2 = max(d[a], 0.0) / r[S_A]
+        Q[a] = 0.3 * L2 / cq[a]  # 0.3: measured to need the fewest Newton iterations
+        qref[a] = 1e-3 * L2 / cq[a]  # where an unloaded strip's own compliance is taken
+    U = np.empty(n)
+    J = np.empty((n, n))
+    M = np.empty((n, n))
+    rhs = np.empty(n)
+    act = np.empty(n, np.bool_)
+    idx = np.empty(n, np.int64)
+    it = 0
+    while it < _MAXIT:
+        it += 1
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True)
+        done = True
+        na = 0
+        for a in range(n):
+            res = U[a] - d[a]
+            act[a] = Q[a] > estar * res
+            if act[a]:
+                idx[na] = a
+                na += 1
+                if abs(res) > _TOL_U:
+                    done = False
+            elif Q[a] != 0.0:
+                done = False
+        if done:
+            break
+        for i in range(na):
+            a = idx[i]
+            s = U[a] - d[a]
+            for b in range(n):
+                if not act[b] and Q[b] > 0.0:
+                    s -= J[a, b] * Q[b]
+            rhs[i] = -s
+            for k in range(na):
+                M[i, k] = J[a, idx[k]]
+        _lu_solve(M, rhs, na)
+        # projected Newton step: released strips drop to zero, no load below zero
+        for a in range(n):
+            if not act[a]:
+                Q[a] = 0.0
+        for i in range(na):
+            a = idx[i]
+            q = Q[a] + rhs[i]
+            Q[a] = q if q > 0.0 else 0.0
+    _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False)
+    for a in range(n):
+        r = rows[i0 + a]
+        r[S_Q] = Q[a]
+        r[S_L] = math.sqrt(cq[a] * Q[a]) if Q[a] > 0.0 else 0.0
+        r[S_U] = U[a]
+    return it
+
+
+@jit
+def solve_strips(rows, n, estar, tab):
+    """Strip loads of all ``n`` strips in ``rows`` (filled by :func:`strip_geometry`).
+
+    Strips are split into groups whose members lie within TAPER_D1 of the next (strips
+    farther apart do not interact at all, so the groups are exact); each group is solved by
+    :func:`_solve_group`. Writes ``S_Q, S_L, S_U``; returns the largest iteration count.
+    """
+    itmax = 0
+    i0 = 0
+    while i0 < n:
+        i1 = i0 + 1
+        while i1 < n:
+            # the group goes on while the next strip is within reach of any strip of it
+            ok = False
+            for a in range(i0, i1):
+                dx = rows[a, 0] - rows[i1, 0]
+                dy = rows[a, 1] - rows[i1, 1]
+                dz = rows[a, 2] - rows[i1, 2]
+                if dx * dx + dy * dy + dz * dz < TAPER_D1 * TAPER_D1:
+                    ok = True
+                    break
+            if not ok:
+                break
+            i1 += 1
+        it = _solve_group(rows, i0, i1 - i0, estar, tab)
+        itmax = max(itmax, it)
+        i0 = i1
+    return itmax
+
+
+# ------------------------------------------------------------- the local (fast) strip model
+#: reach of a strip's apex into its neighbours' reference for a strip without lateral
+#: curvature (a conformal strip) [m]
+REACH_MAX = 0.010
+
+
+@jit_inline
+def _shape_factors(r, tab):
+    """(1/beta1, 1/alpha1) of the Hertz ellipse with B/A = r > 0 (``strips.StripTables``).
+
+    With alpha1 = delta/(A a^2), beta1 = delta/(B b^2) (Sichani, Enblom & Berg 2014): the
+    centre strip of a Hertz patch has A L^2 = delta/alpha1, the edge lies where the overlap
+    is (1 - 1/beta1) delta. Both in (0, 1]: 1/beta1 -> 1 and 1/alpha1 -> 0 for a line
+    contact (r -> 0), 1/2 and 1/2 for a circle.
+    """
+    t = r / (1.0 + r)
+    x = t * tab.kscale
+    i = int(x)
+    last = tab.eps.size - 1
+    if i >= last:
+        return tab.eps[last], tab.slo[last]
+    f = x - i
+    return (
+        tab.eps[i] + f * (tab.eps[i + 1] - tab.eps[i]),
+        tab.slo[i] + f * (tab.slo[i + 1] - tab.slo[i]),
+    )
+
+
+@jit
+def local_strips(rows, n, estar, tab):
+    """Strip loads of the local (fast) model; writes ``S_Q, S_L``; returns 0.
+
+    Every strip is the slice of the Hertz ellipse of its own curvature constants (A, B) at a
+    reference penetration delta_ref, as in ANALYN (Sichani, Enblom & Berg, Vehicle System
+    Dynamics 52 (2014); CONTACT's version): A L^2 = (d - (1 - 1/beta1) delta_ref)/(alpha1/beta1)
+    and q = kappa A E* L. Three continuous closures replace the patch constants (no patch is
+    ever identified, so nothing jumps when patches merge or split):
+
+    - delta_ref of strip j = max_k [d_k - A_k max(0, D_jk - l_k)^2]: the deepest overlap
+      within reach, where strip k reaches l_k = its Hertz half-width sqrt(d_k / (beta1 B_k))
+      (REACH_MAX for B_k <= 0) and fades beyond with the rolling curvature A_k. Inside a
+      Hertz patch this is the patch's penetration exactly; a second patch a few mm away keeps
+      its own.
+    - a lateral-curvature floor B_f = B_eq / 2 with B_eq the curvature of the parabola with
+      the same width at half delta_ref (1.5 sum w (d - delta_ref/2)+ / delta_ref as half
+      width): a conformal strip (B <= 0, where the local Hertz slice carries nothing) is
+      treated as part of an ellipse of its neighbourhood's width; inside a Hertz patch
+      B_f = B/2 < B, no effect.
+    - kappa, alpha1, beta1 from B/A with that floor.
+    """
+    for j in range(n):
+        rows[j, S_Q] = 0.0
+        rows[j, S_L] = 0.0
+    reach = np.empty(n)
+    for k in range(n):
+        rk = rows[k]
+        B = rk[S_B]
+        d = rk[F_PEN]
+        if B > 0.0 and d > 0.0:
+            e1, _s1 = _shape_factors(B / rk[S_A], tab)
+            reach[k] = min(REACH_MAX, math.sqrt(d * e1 / B))
+        else:
+            reach[k] = REACH_MAX
+    for j in range(n):
+        rj = rows[j]
+        dj = rj[F_PEN]
+        if not dj > 0.0:
+            continue
+        ref = dj
+        for k in range(n):
+            rk = rows[k]
+            dk = rk[F_PEN]
+            if dk <= ref:
+                continue
+            dx = rj[0] - rk[0]
+            dy = rj[1] - rk[1]
+            dz = rj[2] - rk[2]
+            D = math.sqrt(dx * dx + dy * dy + dz * dz) - reach[k]
+            v = dk - (rk[S_A] * D * D if D > 0.0 else 0.0)
+            if v > ref:
+                ref = v
+        # the floor of the lateral curvature from the width at half the reference
+        half = 0.5 * ref
+        acc = 0.0
+        for k in range(n):
+            rk = rows[k]
+            v = rk[F_PEN] - half
+            if v > 0.0:
+                acc += rk[S_W] * v
+        h = 1.5 * acc / ref
+        A = rj[S_A]
+        B = rj[S_B]
+        if h > 0.0:
+            B = max(B, 0.25 * ref / (h * h))  # half of 0.5 ref / h^2
+        e1, s1 = _shape_factors(B / A, tab)
+        v = dj - (1.0 - e1) * ref
+        if v <= 0.0:
+            continue
+        L = math.sqrt(s1 * v / (e1 * A))
+        kap = _kappa(A, B, tab)
+        rj[S_KAPPA] = kap
+        rj[S_L] = L
+        rj[S_Q] = 0.5 * math.pi * kap * A * estar * L * L
+    return 0
