@@ -97,14 +97,8 @@ def test_fastsim_forces_close_to_contact_exact_theory(patches):
     assert np.sqrt((err**2).mean(axis=0)).max() < 0.025
 
 
-def test_end_to_end_with_bogiesim_geometry(patches):
-    # Same comparison as above, with the patch from bogiesim's own contact search and
-    # Hertz solution at CONTACT's wheelset position (y, yaw). Measured: largest |dFx|
-    # 0.066 mu N (y = 0), |dFy| 0.069 mu N (right wheel, y = 0.5 mm), rms 0.017 / 0.013
-    # mu N; peak pressure vs CONTACT's median 0.7 %, largest 23 % at right y = 0.5 mm
-    # (CONTACT's non-Hertzian patch). Same tolerances as the test above.
+def _a22_geometry():
     from bogiesim.contact.assembly import TrackAssembly, build_contact_geometry
-    from bogiesim.contact.geometry import rigid_contact
 
     # Manchester A-2.2 (file header): gauge 1435 mm at 14 mm, 1:40, flange backs 1360 mm
     # apart at s = -70 mm, r0 = 460 mm
@@ -112,19 +106,111 @@ def test_end_to_end_with_bogiesim_geometry(patches):
         gauge=1.435, gauge_depth=0.014, inclination=1 / 40, back_to_back=1.360,
         flange_back_s=-0.070, r0=0.46,
     )  # fmt: skip
-    geom = build_contact_geometry("S1002", "UIC60", assembly)
+    return build_contact_geometry("S1002", "UIC60", assembly)
+
+
+def _hertz_end_to_end(geom, row):
+    """Hertz at the search's main point, FASTSIM on its ellipse: (Fx, Fy, p_max)."""
+    from bogiesim.contact.geometry import rigid_contact
+
+    point = rigid_contact(geom, row["y"] * 1e-3, row["yaw"] * 1e-3).main_point(row["side"])
+    a, b, _, p0 = hertz(row["FN"], point.A, point.B, E=E, nu=NU)
+    fx, fy, _ = _fastsim(row, a, b)
+    return fx, fy, p0
+
+
+def _strips_end_to_end(geom, row, model):
+    """A strip model at CONTACT's (y, yaw); the patch compared is the run of loaded strips
+    that holds CONTACT's reference point (its wheel-profile position ycp_w), pressed until it
+    carries CONTACT's F_N (as the Hertz case takes the search's main point: at right y = 5 mm
+    bogiesim's tread lobe also touches, CONTACT's does not). FASTSIM along every strip of
+    the patch (40 elements) with the creepages of CONTACT's planar rigid slip at each strip:
+    xi - phi y_j, eta + phi x_j, phi, (x_j, y_j) the strip centre from CONTACT's reference
+    point in that point's contact-plane axes; the strip forces resolved in the same axes.
+    Returns (Fx, Fy, p_max)."""
+    from bogiesim.contact import fields as fc
+    from bogiesim.contact.geometry import rigid_contact
+    from bogiesim.contact.strips import strip_creep_forces, strip_normal_contact
+
+    side, y, yaw = row["side"], row["y"] * 1e-3, row["yaw"] * 1e-3
+    rc = rigid_contact(geom, y, yaw)
+    # CONTACT's wheel profile coordinate points to the field side on the right wheel and to
+    # the track centre on the left one (ycp_w = +1.87 / -1.87 mm at y = 0); bogiesim's s is
+    # mirrored per wheel (docs/architecture.md)
+    s_ref = (row["ycp_w"] if side == "right" else -row["ycp_w"]) * 1e-3
+
+    def patch(dz):
+        c = strip_normal_contact(geom, side, y, rc.z + dz, rc.roll, yaw, model=model, E=E,
+                                 nu=NU)  # fmt: skip
+        loaded = c.load > 0.0
+        if not loaded.any():
+            return c, loaded
+        j = int(np.argmin(np.abs(c.s - s_ref) + 1.0 * ~loaded))  # nearest loaded strip
+        run = np.zeros_like(loaded)
+        for step in (-1, 1):
+            k = j
+            while 0 <= k < loaded.size and loaded[k]:
+                run[k] = True
+                k += step
+        return c, run
+
+    def excess(dz):
+        c, run = patch(dz)
+        return float(np.sum(c.load[run] * c.width[run])) - row["FN"]
+
+    dz = brentq(excess, 1e-7, 2e-4, xtol=1e-13)
+    c, run = patch(dz)
+    rows = c.rows
+    r_ref = np.array([np.interp(s_ref, rows[:, fc.F_S], rows[:, i]) for i in range(3)])
+    n_ref = np.array([np.interp(s_ref, rows[:, fc.F_S], rows[:, fc.F_NX + i]) for i in range(3)])
+    n_ref /= np.linalg.norm(n_ref)
+
+    def axes(n):
+        t1 = np.array([1.0, 0.0, 0.0]) - n[0] * n
+        t1 /= np.linalg.norm(t1)
+        return t1, np.cross(n, t1)
+
+    t1r, t2r = axes(n_ref)
+    xi, eta, phi = row["cksi"], row["ceta"], row["cphi"] * 1e3
+    creep = np.zeros((rows.shape[0], 3))
+    for j, r in enumerate(rows):
+        d = r[:3] - r_ref
+        creep[j] = (xi - phi * (d @ t2r), eta + phi * (d @ t1r), phi)
+    f = strip_creep_forces(c, creep, MU, G=G, nu=NU, nx=40)
+    F = np.zeros(3)
+    for j in np.flatnonzero(run):
+        t1, t2 = axes(rows[j, fc.F_NX : fc.F_NX + 3])
+        F += f[j, 0] * t1 + f[j, 1] * t2
+    return F @ t1r, F @ t2r, float(c.peak[run].max())
+
+
+@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski"])
+def test_end_to_end_with_bogiesim_geometry(patches, normal):
+    # Same comparison as above, with the patch from bogiesim's own contact geometry at
+    # CONTACT's wheelset position (y, yaw) and its normal model. Measured with Hertz: largest
+    # |dFx| 0.066 mu N (y = 0), |dFy| 0.069 mu N (right wheel, y = 0.5 mm), rms 0.017 / 0.013
+    # mu N; peak pressure vs CONTACT's median 0.7 %, largest 23 % at right y = 0.5 mm
+    # (CONTACT's non-Hertzian patch). With the local strip model (strip-wise FASTSIM):
+    # 0.056 / 0.064 mu N, rms 0.015 / 0.011, peak pressure median 0.5 %, largest 5.9 %.
+    # Same tolerances for both. (The elastic strips miss them: 0.103 mu N in Fx at y = 0,
+    # where CONTACT's FX ~ 0 balances the spin over the patch; docs/contact_mechanics.md.)
+    geom = _a22_geometry()
     err, dp = [], []
     for row in patches:
-        point = rigid_contact(geom, row["y"] * 1e-3, row["yaw"] * 1e-3).main_point(row["side"])
-        a, b, _, p0 = hertz(row["FN"], point.A, point.B, E=E, nu=NU)
-        fx, fy, _ = _fastsim(row, a, b)
+        if normal == "hertz":
+            fx, fy, p0 = _hertz_end_to_end(geom, row)
+        else:
+            fx, fy, p0 = _strips_end_to_end(geom, row, normal)
         mun = MU * row["FN"]
         err.append(((fx - row["FX"]) / mun, (fy - row["FS"]) / mun))
         dp.append(abs(p0 / (row["pmax"] * 1e6) - 1.0))
     err = np.array(err)
+    print(f"\n{normal}: largest |dFx|, |dFy| {np.abs(err).max(axis=0)} mu N, rms "
+          f"{np.sqrt((err**2).mean(axis=0))}, peak pressure median {np.median(dp):.3f}, "
+          f"largest {np.max(dp):.3f}")  # fmt: skip
     assert np.abs(err).max() < 0.08
     assert np.sqrt((err**2).mean(axis=0)).max() < 0.025
-    assert np.median(dp) < 0.02  # Hertz on bogiesim's curvatures vs CONTACT's pmax
+    assert np.median(dp) < 0.02  # peak pressure on bogiesim's geometry vs CONTACT's pmax
 
 
 def test_force_signs_agree_with_contact_wherever_the_force_is_substantial(patches):

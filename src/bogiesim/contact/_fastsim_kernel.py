@@ -276,3 +276,55 @@ def fastsim_batch(xi, eta, phi, a, b, N, mu, c11, c22, c23, G, mode, nx, ny, bou
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = mz
+
+
+@jit
+def strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, bound):
+    """FASTSIM along one strip of a non-elliptic patch: forces (Fx, Fy, Mz) [N, N, N m].
+
+    The strip runs along x from its leading edge x = +L to -L (x from the strip's centre,
+    where the creepages xi, eta [-], phi [1/m] are taken: the strip's own rigid slip, so the
+    lateral spin term of Kalker's FASTSIM, -phi y, is zero on it), width ``width`` [m],
+    pressure q sqrt(1 - x^2/L^2) [Pa] (q the strip's peak). Kalker's recursion as in
+    :func:`fastsim_forces` with nx elements, tractions at element centres, the traction bound
+    ``bound``: 1 the strip's own (elliptic) pressure, 0 a parabolic one of the same strip load
+    (3 pi q / 8) (1 - x^2/L^2) (Kalker's parabolic FASTSIM, strip by strip). Mz about the
+    strip's centre. L1..L3: the flexibilities of the patch's equivalent ellipse [m/Pa].
+    """
+    if not (L > 0.0 and q > 0.0):
+        return 0.0, 0.0, 0.0
+    k1 = xi / L1
+    k2 = eta / L2
+    k3 = phi / L3
+    dx = 2.0 * L / nx
+    if bound == PARABOLIC:
+        c = mu * 3.0 * math.pi * q / 8.0
+    else:
+        c = mu * q
+    px = 0.0
+    py = 0.0
+    sx = 0.0
+    sy = 0.0
+    sxy = 0.0
+    h = 0.5 * dx
+    xc = L - h
+    xmid = L - 0.5 * h
+    for i in range(nx):
+        px -= h * k1
+        py -= h * (k2 + k3 * xmid)
+        t = 1.0 - (2.0 * i + 1.0) / nx
+        u = 1.0 - t * t
+        g = c * u if bound == PARABOLIC else c * math.sqrt(u)
+        tt = px * px + py * py
+        if tt > g * g:
+            sc = g / math.sqrt(tt)
+            px *= sc
+            py *= sc
+        sx += px
+        sy += py
+        sxy += xc * py
+        h = dx
+        xmid = xc - 0.5 * dx
+        xc -= dx
+    dA = dx * width
+    return sx * dA, sy * dA, sxy * dA

@@ -89,11 +89,11 @@ NS = NFIELDS + 7
 MAXSTRIPS = 192
 #: most strip subdivisions of one cell
 MAXSUB = 32
-#: vertical gap [m] below which a subdivided cell is resolved into its strips: the vertical gap
-#: along the trace line curves at most ~3200 1/m on the S1002/UIC60 flange (relative profile
-#: curvature 160 1/m times (1 + F'^2)^1.5 at 70 deg), so a 1 mm cell whose end gaps exceed
-#: 0.5 mm cannot dip into overlap in between (the dip is at most 3200/8 (1 mm)^2 = 0.4 mm)
-SELECT_GAP = 5.0e-4
+#: cells per interval of the coarse scan (strip_geometry)
+COARSE = 4
+#: bound on the relative profile curvature of wheel and rail [1/m] (R = 6.25 mm: S1002's
+#: tightest radius is R13 at the flange root, UIC60's R13 at the gauge corner: 2/13 mm = 154)
+GAP_CURVATURE = 160.0
 #: the elastic coupling of two strips is faded out from TAPER_D0 to TAPER_D1 of distance [m]
 TAPER_D0 = 0.015
 TAPER_D1 = 0.025
@@ -218,7 +218,12 @@ def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows
     Fills ``rows[:n]`` (:func:`_strip_row`) for every strip of the fixed grid (module
     docstring) whose undeformed surfaces overlap, ordered by s (at most MAXSTRIPS: the rest
     are dropped, from the flange end). ``tread_gap`` is the smallest vertical gap [m] over the
-    tread-region strips evaluated (s > s_split; +inf if none), for the wheel-lift criterion.
+    tread-region points evaluated (s > s_split; +inf if none), for the wheel-lift criterion.
+
+    A coarse scan (nodes COARSE cells apart, fixed in the profile) skips the intervals that
+    cannot reach the rail: the vertical gap along the trace line curves at most
+    GAP_CURVATURE (1 + F'^2)^1.5, so an interval whose end gaps both exceed an eighth of that
+    times its length squared holds no overlap. Only the others are cut into strips.
     """
     cr, sr, cy, sy, rho, sa, ca = _pose_terms(roll, yaw)
     side = wr[WR_SIDE]
@@ -228,44 +233,44 @@ def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows
     s_lo = max(wr[WR_SLO], s_mid + rail.x0 - margin)
     s_hi = min(wr[WR_SHI], s_mid + rail_end + margin)
     x0 = wheel.x0  # cells are counted from the wheel table's start: fixed in the profile
-    k0 = int(math.floor((s_lo - x0) / ds0))
-    k1 = int(math.ceil((s_hi - x0) / ds0))
+    big = COARSE * ds0
+    k0 = int(math.floor((s_lo - x0) / big))
+    k1 = int(math.ceil((s_hi - x0) / big))
     s_split = wr[WR_SSPLIT]
     n = 0
     tread_gap = np.inf
-    g_prev = 0.0
-    have_prev = False
-    for k in range(k0, k1):
-        sa_ = x0 + k * ds0
-        sb_ = sa_ + ds0
-        dFm = profile_eval(wheel.x0, wheel.dx, wheel.f, wheel.df, wheel.ddf, sa_ + 0.5 * ds0)[1]
-        m = _subdivisions(dFm, ds0, wfine)
-        if m > 1:
-            # a subdivided cell is resolved only where its end gaps come close (SELECT_GAP)
-            if have_prev:
-                ga = g_prev
-            else:
-                ga = _strip_gap(wheel, rail, wr, sa_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
-            gb = _strip_gap(wheel, rail, wr, sb_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
-            g_prev = gb
-            have_prev = True
-            if min(ga, gb) > SELECT_GAP:
-                if sa_ > s_split:
-                    tread_gap = min(tread_gap, ga, gb)
-                continue
+    gb, dFb = 0.0, 0.0
+    for kb in range(k0, k1):
+        sa_ = x0 + kb * big
+        sb_ = sa_ + big
+        if kb == k0:
+            res = _strip_gap(wheel, rail, wr, sa_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+            ga, dFa = res[0], res[2]
         else:
-            have_prev = False
-        h = ds0 / m
-        for i in range(m):
-            s = sa_ + (i + 0.5) * h
-            g = _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
-            if s > s_split and g < tread_gap:
-                tread_gap = g
-            if g >= 0.0 or n >= MAXSTRIPS:
-                continue
-            _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab,
-                       rows[n])  # fmt: skip
-            n += 1
+            ga, dFa = gb, dFb
+        res = _strip_gap(wheel, rail, wr, sb_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+        gb, dFb = res[0], res[2]
+        if sa_ > s_split:
+            tread_gap = min(tread_gap, ga, gb)
+        slope = max(abs(dFa), abs(dFb))
+        w3 = (1.0 + slope * slope) ** 1.5
+        if min(ga, gb) > 0.125 * GAP_CURVATURE * w3 * big * big:
+            continue
+        for kc in range(COARSE):
+            sc_ = sa_ + kc * ds0
+            dFm = profile_eval(wheel.x0, wheel.dx, wheel.f, wheel.df, wheel.ddf, sc_ + 0.5 * ds0)[1]
+            m = _subdivisions(dFm, ds0, wfine)
+            h = ds0 / m
+            for i in range(m):
+                s = sc_ + (i + 0.5) * h
+                g = _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
+                if s > s_split and g < tread_gap:
+                    tread_gap = g
+                if g >= 0.0 or n >= MAXSTRIPS:
+                    continue
+                _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab,
+                           rows[n])  # fmt: skip
+                n += 1
     return n, tread_gap
 
 
@@ -499,9 +504,6 @@ def solve_strips(rows, n, estar, tab):
 
 
 # ------------------------------------------------------------- the local (fast) strip model
-#: reach of a strip's apex into its neighbours' reference for a strip without lateral
-#: curvature (a conformal strip) [m]
-REACH_MAX = 0.010
 
 
 @jit_inline
@@ -526,72 +528,112 @@ def _shape_factors(r, tab):
     )
 
 
+#: reach of a strip's apex into its neighbours' reference for a strip without lateral
+#: curvature (a conformal strip) [m]
+REACH_MAX = 0.010
+#: strips per block of the pruned reference search (local_strips)
+_BLOCK = 8
+
+
 @jit
 def local_strips(rows, n, estar, tab):
-    """Strip loads of the local (fast) model; writes ``S_Q, S_L``; returns 0.
+    """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``; returns 0.
 
     Every strip is the slice of the Hertz ellipse of its own curvature constants (A, B) at a
     reference penetration delta_ref, as in ANALYN (Sichani, Enblom & Berg, Vehicle System
     Dynamics 52 (2014); CONTACT's version): A L^2 = (d - (1 - 1/beta1) delta_ref)/(alpha1/beta1)
-    and q = kappa A E* L. Three continuous closures replace the patch constants (no patch is
+    and q = kappa A E* L. Two continuous closures replace the patch constants (no patch is
     ever identified, so nothing jumps when patches merge or split):
 
-    - delta_ref of strip j = max_k [d_k - A_k max(0, D_jk - l_k)^2]: the deepest overlap
-      within reach, where strip k reaches l_k = its Hertz half-width sqrt(d_k / (beta1 B_k))
-      (REACH_MAX for B_k <= 0) and fades beyond with the rolling curvature A_k. Inside a
-      Hertz patch this is the patch's penetration exactly; a second patch a few mm away keeps
-      its own.
-    - a lateral-curvature floor B_f = B_eq / 2 with B_eq the curvature of the parabola with
-      the same width at half delta_ref (1.5 sum w (d - delta_ref/2)+ / delta_ref as half
-      width): a conformal strip (B <= 0, where the local Hertz slice carries nothing) is
-      treated as part of an ellipse of its neighbourhood's width; inside a Hertz patch
-      B_f = B/2 < B, no effect.
-    - kappa, alpha1, beta1 from B/A with that floor.
+    - delta_ref of strip j = max_k [d_k - A_k max(0, |eta_j - eta_k| - l_k)^2] (eta: arc
+      length along the strips): the deepest overlap within reach, where strip k reaches
+      l_k = its Hertz half-width sqrt(d_k / (beta1 B_k)) (at most REACH_MAX, and REACH_MAX for
+      B_k <= 0) and fades beyond with the rolling curvature A_k. Inside a Hertz patch this is
+      the patch's penetration exactly; a second patch a few mm away keeps its own. (Searched
+      block by block: a block whose best possible value cannot beat the current reference
+      is skipped; the result is the exact maximum.)
+    - a lateral-curvature floor B_f = B_eq / 2, B_eq the curvature of the parabola as wide
+      at half the reference as the overlap is (half width h = 1.5 sum w (d - delta_ref/2)+ /
+      delta_ref, B_eq = delta_ref / (2 h^2)): a conformal strip (B <= 0, where the local Hertz
+      slice carries nothing) is treated as part of an ellipse of that width; inside a Hertz
+      patch B_f = B/2 < B.
     """
-    for j in range(n):
-        rows[j, S_Q] = 0.0
-        rows[j, S_L] = 0.0
+    eta = np.empty(n)
     reach = np.empty(n)
+    dmax = 0.0
     for k in range(n):
         rk = rows[k]
+        rk[S_Q] = 0.0
+        rk[S_L] = 0.0
+        if k == 0:
+            eta[k] = 0.0
+        else:
+            rp = rows[k - 1]
+            dx = rk[0] - rp[0]
+            dy = rk[1] - rp[1]
+            dz = rk[2] - rp[2]
+            eta[k] = eta[k - 1] + math.sqrt(dx * dx + dy * dy + dz * dz)
         B = rk[S_B]
         d = rk[F_PEN]
+        dmax = max(dmax, d)
         if B > 0.0 and d > 0.0:
             e1, _s1 = _shape_factors(B / rk[S_A], tab)
             reach[k] = min(REACH_MAX, math.sqrt(d * e1 / B))
         else:
             reach[k] = REACH_MAX
+    if not dmax > 0.0:
+        return 0
+    # blocks of strips: their largest overlap, reach and smallest A, for the pruning
+    nb = (n + _BLOCK - 1) // _BLOCK
+    bd = np.zeros(nb)
+    bl = np.zeros(nb)
+    ba = np.full(nb, np.inf)
+    for k in range(n):
+        b = k // _BLOCK
+        bd[b] = max(bd[b], rows[k, F_PEN])
+        bl[b] = max(bl[b], reach[k])
+        ba[b] = min(ba[b], rows[k, S_A])
     for j in range(n):
         rj = rows[j]
         dj = rj[F_PEN]
         if not dj > 0.0:
             continue
         ref = dj
-        for k in range(n):
-            rk = rows[k]
-            dk = rk[F_PEN]
-            if dk <= ref:
+        for b in range(nb):
+            if bd[b] <= ref:
                 continue
-            dx = rj[0] - rk[0]
-            dy = rj[1] - rk[1]
-            dz = rj[2] - rk[2]
-            D = math.sqrt(dx * dx + dy * dy + dz * dz) - reach[k]
-            v = dk - (rk[S_A] * D * D if D > 0.0 else 0.0)
-            if v > ref:
-                ref = v
+            k0 = b * _BLOCK
+            k1 = min(n, k0 + _BLOCK)
+            # nearest possible distance of the block from j, less its largest reach
+            if eta[j] < eta[k0]:
+                D = eta[k0] - eta[j] - bl[b]
+            elif eta[j] > eta[k1 - 1]:
+                D = eta[j] - eta[k1 - 1] - bl[b]
+            else:
+                D = 0.0
+            if D > 0.0 and bd[b] - ba[b] * D * D <= ref:
+                continue
+            for k in range(k0, k1):
+                dk = rows[k, F_PEN]
+                if dk <= ref:
+                    continue
+                D = abs(eta[j] - eta[k]) - reach[k]
+                v = dk - (rows[k, S_A] * D * D if D > 0.0 else 0.0)
+                if v > ref:
+                    ref = v
         # the floor of the lateral curvature from the width at half the reference
         half = 0.5 * ref
         acc = 0.0
-        for k in range(n):
-            rk = rows[k]
-            v = rk[F_PEN] - half
-            if v > 0.0:
-                acc += rk[S_W] * v
+        for b in range(nb):
+            if bd[b] <= half:
+                continue
+            for k in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
+                v = rows[k, F_PEN] - half
+                if v > 0.0:
+                    acc += rows[k, S_W] * v
         h = 1.5 * acc / ref
         A = rj[S_A]
-        B = rj[S_B]
-        if h > 0.0:
-            B = max(B, 0.25 * ref / (h * h))  # half of 0.5 ref / h^2
+        B = max(rj[S_B], 0.25 * ref / (h * h))  # half of the parabola's 0.5 ref / h^2
         e1, s1 = _shape_factors(B / A, tab)
         v = dj - (1.0 - e1) * ref
         if v <= 0.0:

@@ -18,11 +18,26 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from bogiesim._numba import jit
-from bogiesim.contact._creep_kernel import creep_forces
+from bogiesim.contact._creep_kernel import FASTSIM, creep_forces
+from bogiesim.contact._fastsim_kernel import flexibilities, strip_forces
 from bogiesim.contact._hertz_kernel import hertz_from_penetration
 from bogiesim.contact._kalker_kernel import kalker_coefficients
 from bogiesim.contact._search_kernel import search_minima
+from bogiesim.contact._strips_kernel import (
+    MAXSTRIPS,
+    NS,
+    S_A,
+    S_B,
+    S_L,
+    S_Q,
+    S_W,
+    local_strips,
+    solve_strips,
+    strip_geometry,
+)
 from bogiesim.contact.fields import (
     CP_CREEP,
     CP_ESTAR,
@@ -30,19 +45,35 @@ from bogiesim.contact.fields import (
     CP_HC,
     CP_MU_FLANGE,
     CP_MU_TREAD,
+    CP_NORMAL,
     CP_NU,
     CP_NX,
     CP_NY,
+    CP_STRIP_DS0,
+    CP_STRIP_WFINE,
     F_A,
     F_B,
+    F_GAMMA,
+    F_GAP,
+    F_KR,
+    F_KW,
     F_NX,
     F_NY,
     F_NZ,
     F_PEN,
+    F_R,
     F_REGION,
+    F_S,
+    F_THETA,
+    F_U,
     F_X,
     F_Y,
+    F_YTRACK,
     F_Z,
+    MAXPTS,
+    NORMAL_ELASTIC_STRIPS,
+    NORMAL_HERTZ,
+    REGION_TREAD,
     WR_D,
     WR_SIDE,
 )
@@ -78,7 +109,9 @@ K_T1Z = 26
 K_T2X = 27  # contact-plane axis t2 = n x t1 (unit)
 K_T2Y = 28
 K_T2Z = 29
-NK = 30
+K_PMAX = 30  # peak pressure [Pa]
+K_AREA = 31  # contact area [m^2]
+NK = 32
 
 
 @jit
@@ -163,7 +196,8 @@ def wheel_contact(
         [-], Hunt-Crossley damping factor α [s/m], creep model id
         (``bogiesim.contact.creep.MODELS``), FASTSIM grid, normal-contact model id.
     htable, ktable : tables
-        Hertz (``bogiesim.contact.hertz``) and Kalker (``bogiesim.contact.kalker``) tables.
+        Contact tables (``bogiesim.contact.tables.contact_tables``: Hertz's and the strip
+        models') and Kalker's coefficient table (``bogiesim.contact.kalker``).
     creep_p : float64[2, np]
         Creep model parameters of the tread (row 0) and flange (row 1) regions.
     buf : float64[MAXPTS, NFIELDS]
@@ -186,6 +220,11 @@ def wheel_contact(
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_NX])
     ny = int(cpar[CP_NY])
+    if int(cpar[CP_NORMAL]) != NORMAL_HERTZ:
+        return strip_wheel_contact(
+            wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange,
+            V, kap, cpar, htable, ktable, creep_p, buf, out,
+        )  # fmt: skip
     npts = search_minima(wheel, rail, wr, yl, zl, rl, wl, True, buf)
     # axle direction in local track axes (roll about x, then yaw about z)
     cr, sr = math.cos(rl), math.sin(rl)
@@ -223,7 +262,7 @@ def wheel_contact(
         dvy = vwy + V * kap * px_
         dvz = vwz
         # normal force: Hertz, with Hunt-Crossley damping on the approach rate
-        N0, a, b, _p0 = hertz_from_penetration(pen, buf[k, F_A], buf[k, F_B], estar, htable)
+        N0, a, b, p0 = hertz_from_penetration(pen, buf[k, F_A], buf[k, F_B], estar, htable)
         approach = -(dvx * nx_ + dvy * ny_ + dvz * nz_)
         N = N0 * (1.0 + hc * approach)
         if N <= 0.0 or a <= 0.0:
@@ -284,4 +323,459 @@ def wheel_contact(
         o[K_T2X] = t2x
         o[K_T2Y] = t2y
         o[K_T2Z] = t2z
+        o[K_PMAX] = p0 * N / N0
+        o[K_AREA] = math.pi * a * b
     return npts
+
+
+# ---------------------------------------------------------------- the strip normal models
+#: most contact pieces (patch parts of one region) collected before merging to MAXPTS rows
+_MAXPIECE = 24
+# accumulators of a piece
+_P_N, _P_FX, _P_FY, _P_FZ, _P_MX, _P_MY, _P_MZ = 0, 1, 2, 3, 4, 5, 6
+_P_RX, _P_RY, _P_RZ, _P_NX, _P_NY, _P_NZ = 7, 8, 9, 10, 11, 12  # N-weighted sums
+_P_S, _P_U, _P_YT, _P_R, _P_TH, _P_KW, _P_KR, _P_A, _P_B = 13, 14, 15, 16, 17, 18, 19, 20, 21
+_P_DMAX, _P_GMIN, _P_POW, _P_AREA, _P_PMAX, _P_LMAX, _P_QW, _P_QMAX = 22, 23, 24, 25, 26, 27, 28, 29
+_P_REG, _P_CX, _P_CY, _P_CZ = 30, 31, 32, 33  # region, creep force sum (track axes)
+_P_ROWS = 34
+
+
+@jit
+def _slip(wcx, wcy, wcz, rx, ry, rz, om, eax, eay, eaz, xw, yl, vxw, vyl, vzl, vrl, vwl, V, kap):
+    """Slip velocity of the wheel material point at r (from the wheelset centre, local track
+    axes) relative to the rail material point, and the wheel's angular velocity."""
+    wxr = vrl - om * eax
+    wyr = -om * eay
+    wzr = vwl - om * eaz
+    cx, cy_, cz = cross(wxr, wyr, wzr, rx, ry, rz)
+    dvx = vxw + cx + V * (1.0 - kap * (yl + ry))
+    dvy = vyl + cy_ + V * kap * (xw + rx)
+    dvz = vzl + cz
+    return dvx, dvy, dvz, wxr, wyr, wzr
+
+
+@jit
+def _plane_axes(nx_, ny_, nz_):
+    """Contact-plane axes t1 = e_x minus its normal part (normalised), t2 = n x t1."""
+    t1x, t1y, t1z = 1.0 - nx_ * nx_, -nx_ * ny_, -nx_ * nz_
+    tn = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x /= tn
+    t1y /= tn
+    t1z /= tn
+    t2x, t2y, t2z = cross(nx_, ny_, nz_, t1x, t1y, t1z)
+    return t1x, t1y, t1z, t2x, t2y, t2z
+
+
+@jit
+def _run_end(rows, n, Qd, j):
+    """Index after the run of loaded, adjacent strips that starts at j."""
+    k = j + 1
+    while k < n and Qd[k] > 0.0:
+        dx = rows[k, 0] - rows[k - 1, 0]
+        dy = rows[k, 1] - rows[k - 1, 1]
+        dz = rows[k, 2] - rows[k - 1, 2]
+        step = 0.6 * (rows[k, S_W] + rows[k - 1, S_W])
+        if dx * dx + dy * dy + dz * dz > step * step:
+            break  # open strips between the two rows (not in overlap)
+        k += 1
+    return k
+
+
+@jit
+def _equivalent_ellipses(rows, n, Qd, aeq, beq, neq):
+    """Equivalent ellipse (semi-axes a, b [m], load [N]) of every strip's own patch.
+
+    FASTSIM's flexibilities need the semi-axes of an ellipse (Kalker 1982); for a
+    non-elliptic patch Kik & Piotrowski take an equivalent one. Here it is strip by strip, so
+    that it cannot jump when patches merge or split: within a run of loaded strips, strip k
+    counts for strip j with the weight W = (smallest load between them) / min(Q_j, Q_k) (1
+    inside a run whose load rises to one peak and falls; falling to 0 across a neck that
+    unloads), and a = max W L, b = (3/4) sum W Q w / max W Q (exact for a Hertz patch, whose
+    strip loads go as 1 - y^2/b^2), load = sum W Q w. A run without an interior minimum of
+    the load has W = 1 throughout: one ellipse for all its strips, found in one pass.
+    """
+    for j in range(n):
+        aeq[j] = 0.0
+        beq[j] = 0.0
+        neq[j] = 0.0
+    j0 = 0
+    while j0 < n:
+        if Qd[j0] <= 0.0:
+            j0 += 1
+            continue
+        j1 = _run_end(rows, n, Qd, j0)
+        dip = False
+        for k in range(j0 + 1, j1 - 1):
+            if Qd[k] < Qd[k - 1] and Qd[k] < Qd[k + 1]:
+                dip = True
+                break
+        if not dip:
+            amax = 0.0
+            qmax = 0.0
+            acc = 0.0
+            for k in range(j0, j1):
+                amax = max(amax, rows[k, S_L])
+                qmax = max(qmax, Qd[k])
+                acc += Qd[k] * rows[k, S_W]
+            for k in range(j0, j1):
+                aeq[k] = amax
+                beq[k] = 0.75 * acc / qmax
+                neq[k] = acc
+        else:
+            for j in range(j0, j1):
+                qj = Qd[j]
+                amax = rows[j, S_L]
+                qmax = qj
+                acc = qj * rows[j, S_W]
+                for direction in (-1, 1):
+                    m = qj
+                    k = j + direction
+                    while j0 <= k < j1:
+                        qk = Qd[k]
+                        m = min(m, qk)
+                        w = m / min(qj, qk)
+                        amax = max(amax, w * rows[k, S_L])
+                        qmax = max(qmax, w * qk)
+                        acc += w * qk * rows[k, S_W]
+                        k += direction
+                aeq[j] = amax
+                beq[j] = 0.75 * acc / qmax
+                neq[j] = acc
+        j0 = j1
+
+
+@jit
+def strip_fastsim(xi, eta, phi, L, Q, width, a, b, neq, mu, gmod, c11, c22, c23, p, nx):
+    """FASTSIM forces (Fx, Fy, Mz) [N, N, N m] of one strip of half-length L [m], load Q
+    [N/m] and width [m] with its own creepages, the flexibilities of its equivalent ellipse
+    (a, b [m], load neq [N], Kalker's coefficients c11, c22, c23 for a/b) and the FASTSIM
+    parameters p = [bound, k, flexibility]."""
+    k = p[1]
+    L1, L2, L3 = flexibilities(xi, eta, phi, a, b, neq, mu, gmod, k * c11, k * c22, k * c23,
+                               int(p[2]))  # fmt: skip
+    q = 2.0 * Q / (math.pi * L)
+    return strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, int(p[0]))
+
+
+@jit
+def strip_wheel_contact(
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, tables, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """:func:`wheel_contact` with a strip normal model (``cpar[CP_NORMAL]`` != hertz).
+
+    The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
+    model, Hunt-Crossley damping strip by strip on each strip's approach rate, the
+    creepages of each strip from the material point velocities at its centre (strip-wise:
+    the rolling radius and the normal vary across a wide patch), FASTSIM along each strip
+    (``_fastsim_kernel.strip_forces``; flexibilities of the strip's equivalent ellipse,
+    :func:`_equivalent_ellipses`) or, for the other creep models, the model on each piece's
+    equivalent ellipse. Pieces: runs of loaded strips of one region (a patch across the
+    flange/tread split is two pieces, its forces shared by where its strips lie); one row of
+    ``buf``/``out`` each (at most MAXPTS: the smallest are merged into a neighbour), with the
+    columns of the Hertz path meaning the same: the piece's reference point (load centroid)
+    and normal (of its resultant normal force), its resultant force and moment about the
+    wheelset centre, creepages at the reference point, the spin moment about it. When no
+    tread strip carries load, one more row holds the smallest tread gap (K_ACTIVE = 0).
+    """
+    estar = cpar[CP_ESTAR]
+    gmod = cpar[CP_GMOD]
+    nu = cpar[CP_NU]
+    hc = cpar[CP_HC]
+    model = int(cpar[CP_CREEP])
+    nx = int(cpar[CP_NX])
+    ny = int(cpar[CP_NY])
+    rows = np.empty((MAXSTRIPS, NS))
+    n, tread_gap = strip_geometry(
+        wheel, rail, wr, yl, zl, rl, wl, cpar[CP_STRIP_DS0], cpar[CP_STRIP_WFINE], tables, rows
+    )
+    if int(cpar[CP_NORMAL]) == NORMAL_ELASTIC_STRIPS:
+        solve_strips(rows, n, estar, tables)
+    else:
+        local_strips(rows, n, estar, tables)
+    cr, sr = math.cos(rl), math.sin(rl)
+    cyw, syw = math.cos(wl), math.sin(wl)
+    eax, eay, eaz = -cr * syw, cr * cyw, sr
+    dw = wr[WR_SIDE] * wr[WR_D]
+    wcx, wcy, wcz = dw * eax, dw * eay, dw * eaz
+    # per strip: damped load, creepages, forces
+    Qd = np.zeros(n)
+    st = np.zeros((n, 18))  # r, F, Mz, xi, eta, phi, power, region, slip (3), omega (3)
+    for j in range(n):
+        r = rows[j]
+        if r[S_Q] <= 0.0:
+            continue
+        rx, ry, rz = wcx + r[F_X], wcy + r[F_Y], wcz + r[F_Z]
+        reg = int(r[F_REGION])
+        om = om_tread if reg == 0 else om_flange
+        dvx, dvy, dvz, wxr, wyr, wzr = _slip(
+            wcx, wcy, wcz, rx, ry, rz, om, eax, eay, eaz, xw, yl, vxw, vyl, vzl, vrl, vwl, V, kap
+        )
+        approach = -(dvx * r[F_NX] + dvy * r[F_NY] + dvz * r[F_NZ])
+        Qd[j] = max(r[S_Q] * (1.0 + hc * approach), 0.0)
+        st[j, 0], st[j, 1], st[j, 2] = rx, ry, rz
+        st[j, 11] = reg
+        st[j, 12], st[j, 13], st[j, 14] = dvx, dvy, dvz
+        st[j, 15], st[j, 16], st[j, 17] = wxr, wyr, wzr
+    aeq = np.empty(n)
+    beq = np.empty(n)
+    neq = np.empty(n)
+    _equivalent_ellipses(rows, n, Qd, aeq, beq, neq)
+    a_prev = b_prev = -1.0
+    c11 = c22 = c23 = 0.0
+    for j in range(n):
+        r = rows[j]
+        if Qd[j] <= 0.0:
+            continue
+        if aeq[j] != a_prev or beq[j] != b_prev:  # one ellipse per run without a dip
+            c11, c22, c23, _c33 = kalker_coefficients(aeq[j], beq[j], nu, ktable)
+            a_prev, b_prev = aeq[j], beq[j]
+        reg = int(st[j, 11])
+        dvx, dvy, dvz = st[j, 12], st[j, 13], st[j, 14]
+        wxr, wyr, wzr = st[j, 15], st[j, 16], st[j, 17]
+        nx_, ny_, nz_ = r[F_NX], r[F_NY], r[F_NZ]
+        t1x, t1y, t1z, t2x, t2y, t2z = _plane_axes(nx_, ny_, nz_)
+        xi = (dvx * t1x + dvy * t1y + dvz * t1z) / V
+        eta = (dvx * t2x + dvy * t2y + dvz * t2z) / V
+        phi = (wxr * nx_ + wyr * ny_ + (wzr + V * kap) * nz_) / V
+        Nj = Qd[j] * r[S_W]
+        fx = fy = mz = 0.0
+        if model == FASTSIM:
+            mu = cpar[CP_MU_TREAD] if reg == 0 else cpar[CP_MU_FLANGE]
+            fx, fy, mz = strip_fastsim(
+                xi, eta, phi, r[S_L], Qd[j], r[S_W], aeq[j], beq[j], neq[j], mu, gmod, c11, c22,
+                c23, creep_p[reg], nx,
+            )  # fmt: skip
+        st[j, 3] = Nj * nx_ + fx * t1x + fy * t2x
+        st[j, 4] = Nj * ny_ + fx * t1y + fy * t2y
+        st[j, 5] = Nj * nz_ + fx * t1z + fy * t2z
+        st[j, 6] = mz
+        st[j, 7], st[j, 8], st[j, 9] = xi, eta, phi
+        st[j, 10] = -V * (fx * xi + fy * eta + mz * phi)
+    # pieces: runs of loaded strips of one region
+    pc = np.zeros((_MAXPIECE, _P_ROWS))
+    npc = 0
+    j = 0
+    while j < n:
+        if Qd[j] <= 0.0:
+            j += 1
+            continue
+        reg = st[j, 11]
+        if npc == _MAXPIECE:
+            npc -= 1  # no room: the rest joins the last piece
+        else:
+            pc[npc, :] = 0.0
+            pc[npc, _P_REG] = reg
+            pc[npc, _P_GMIN] = np.inf
+        P = pc[npc]
+        while j < n and Qd[j] > 0.0 and st[j, 11] == reg:
+            r = rows[j]
+            Nj = Qd[j] * r[S_W]
+            rx, ry, rz = st[j, 0], st[j, 1], st[j, 2]
+            fx, fy, fz = st[j, 3], st[j, 4], st[j, 5]
+            mx, my, mz = cross(rx, ry, rz, fx, fy, fz)
+            mzs = st[j, 6]
+            P[_P_N] += Nj
+            P[_P_FX] += fx
+            P[_P_FY] += fy
+            P[_P_FZ] += fz
+            P[_P_MX] += mx + mzs * r[F_NX]
+            P[_P_MY] += my + mzs * r[F_NY]
+            P[_P_MZ] += mz + mzs * r[F_NZ]
+            P[_P_CX] += fx - Nj * r[F_NX]
+            P[_P_CY] += fy - Nj * r[F_NY]
+            P[_P_CZ] += fz - Nj * r[F_NZ]
+            P[_P_RX] += Nj * rx
+            P[_P_RY] += Nj * ry
+            P[_P_RZ] += Nj * rz
+            P[_P_NX] += Nj * r[F_NX]
+            P[_P_NY] += Nj * r[F_NY]
+            P[_P_NZ] += Nj * r[F_NZ]
+            P[_P_S] += Nj * r[F_S]
+            P[_P_U] += Nj * r[F_U]
+            P[_P_YT] += Nj * r[F_YTRACK]
+            P[_P_R] += Nj * r[F_R]
+            P[_P_TH] += Nj * r[F_THETA]
+            P[_P_KW] += Nj * r[F_KW]
+            P[_P_KR] += Nj * r[F_KR]
+            P[_P_A] += Nj * r[S_A]
+            P[_P_B] += Nj * r[S_B]
+            P[_P_DMAX] = max(P[_P_DMAX], r[F_PEN])
+            P[_P_GMIN] = min(P[_P_GMIN], r[F_GAP])
+            P[_P_POW] += st[j, 10]
+            P[_P_AREA] += 2.0 * r[S_L] * r[S_W]
+            P[_P_PMAX] = max(P[_P_PMAX], 2.0 * Qd[j] / (math.pi * r[S_L]))
+            P[_P_LMAX] = max(P[_P_LMAX], r[S_L])
+            P[_P_QW] += Qd[j] * r[S_W]
+            P[_P_QMAX] = max(P[_P_QMAX], Qd[j])
+            j += 1
+        npc += 1
+    # at most MAXPTS rows (one kept free for the tread gap when no tread piece carries):
+    # merge the smallest piece into a neighbour of its region (or the nearest)
+    have_tread = False
+    for i in range(npc):
+        if pc[i, _P_REG] == 0.0:
+            have_tread = True
+    limit = MAXPTS if have_tread or not np.isfinite(tread_gap) else MAXPTS - 1
+    while npc > limit:
+        im = 0
+        for i in range(1, npc):
+            if pc[i, _P_N] < pc[im, _P_N]:
+                im = i
+        it_ = im - 1 if im > 0 else im + 1
+        if 0 < im < npc - 1 and pc[im + 1, _P_REG] == pc[im, _P_REG]:
+            it_ = im + 1
+        if pc[it_, _P_REG] != pc[im, _P_REG]:
+            for i in (im - 1, im + 1):
+                if 0 <= i < npc and pc[i, _P_REG] == pc[im, _P_REG]:
+                    it_ = i
+        _merge_piece(pc, it_, im)
+        for i in range(im, npc - 1):
+            pc[i, :] = pc[i + 1, :]
+        npc -= 1
+    side = wr[WR_SIDE]
+    for i in range(npc):
+        P = pc[i]
+        o = out[i]
+        b = buf[i]
+        o[:] = 0.0
+        N = P[_P_N]
+        iN = 1.0 / N
+        rx, ry, rz = P[_P_RX] * iN, P[_P_RY] * iN, P[_P_RZ] * iN
+        nnx, nny, nnz = P[_P_NX], P[_P_NY], P[_P_NZ]
+        nn = math.sqrt(nnx * nnx + nny * nny + nnz * nnz)
+        nnx /= nn
+        nny /= nn
+        nnz /= nn
+        t1x, t1y, t1z, t2x, t2y, t2z = _plane_axes(nnx, nny, nnz)
+        reg = int(P[_P_REG])
+        om = om_tread if reg == 0 else om_flange
+        dvx, dvy, dvz, wxr, wyr, wzr = _slip(
+            wcx, wcy, wcz, rx, ry, rz, om, eax, eay, eaz, xw, yl, vxw, vyl, vzl, vrl, vwl, V, kap
+        )
+        xi = (dvx * t1x + dvy * t1y + dvz * t1z) / V
+        eta = (dvx * t2x + dvy * t2y + dvz * t2z) / V
+        phi = (wxr * nnx + wyr * nny + (wzr + V * kap) * nnz) / V
+        Fcx, Fcy, Fcz = P[_P_FX], P[_P_FY], P[_P_FZ]
+        cxs, cys, czs = P[_P_CX], P[_P_CY], P[_P_CZ]
+        Mx, My, Mz = P[_P_MX], P[_P_MY], P[_P_MZ]
+        a_eq = P[_P_LMAX]
+        b_eq = 0.75 * P[_P_QW] / P[_P_QMAX]
+        Nres = nn  # |sum N_j n_j|: the resultant normal force along the piece's normal
+        power = P[_P_POW]
+        if model != FASTSIM:
+            # other creep models: on the piece's equivalent ellipse at its reference point
+            mu = cpar[CP_MU_TREAD] if reg == 0 else cpar[CP_MU_FLANGE]
+            c11, c22, c23, c33 = kalker_coefficients(a_eq, b_eq, nu, ktable)
+            fx, fy, mzs = creep_forces(model, xi, eta, phi, a_eq, b_eq, Nres, mu, gmod, nu, c11,
+                                       c22, c23, c33, nx, ny, creep_p[reg])  # fmt: skip
+            cxs, cys, czs = fx * t1x + fy * t2x, fx * t1y + fy * t2y, fx * t1z + fy * t2z
+            Fcx += cxs
+            Fcy += cys
+            Fcz += czs
+            mx, my, mz = cross(rx, ry, rz, cxs, cys, czs)
+            Mx += mx + mzs * nnx
+            My += my + mzs * nny
+            Mz += mz + mzs * nnz
+            power = -V * (fx * xi + fy * eta + mzs * phi)
+        # the spin moment about the reference point, along its normal
+        mx, my, mz = cross(rx, ry, rz, Fcx, Fcy, Fcz)
+        spin = (Mx - mx) * nnx + (My - my) * nny + (Mz - mz) * nnz
+        o[K_ACTIVE] = 1.0
+        o[K_N] = Nres
+        o[K_FX] = cxs * t1x + cys * t1y + czs * t1z
+        o[K_FY] = cxs * t2x + cys * t2y + czs * t2z
+        o[K_MZ] = spin
+        o[K_XI] = xi
+        o[K_ETA] = eta
+        o[K_PHI] = phi
+        o[K_A] = a_eq
+        o[K_B] = b_eq
+        o[K_FCX] = Fcx
+        o[K_FCY] = Fcy
+        o[K_FCZ] = Fcz
+        o[K_MCX] = Mx
+        o[K_MCY] = My
+        o[K_MCZ] = Mz
+        o[K_MAX] = Mx * eax + My * eay + Mz * eaz
+        o[K_VX] = dvx
+        o[K_VY] = dvy
+        o[K_VZ] = dvz
+        o[K_POWER] = power
+        o[K_RX] = rx
+        o[K_RY] = ry
+        o[K_RZ] = rz
+        o[K_T1X] = t1x
+        o[K_T1Y] = t1y
+        o[K_T1Z] = t1z
+        o[K_T2X] = t2x
+        o[K_T2Y] = t2y
+        o[K_T2Z] = t2z
+        o[K_PMAX] = P[_P_PMAX]
+        o[K_AREA] = P[_P_AREA]
+        b[:] = 0.0
+        b[F_X] = rx - wcx
+        b[F_Y] = ry - wcy
+        b[F_Z] = rz - wcz
+        b[F_NX] = nnx
+        b[F_NY] = nny
+        b[F_NZ] = nnz
+        b[F_S] = P[_P_S] * iN
+        b[F_U] = P[_P_U] * iN
+        b[F_YTRACK] = P[_P_YT] * iN
+        b[F_GAMMA] = math.atan2(-side * nny, -nnz)
+        b[F_R] = P[_P_R] * iN
+        b[F_PEN] = P[_P_DMAX]
+        b[F_KW] = P[_P_KW] * iN
+        b[F_KR] = P[_P_KR] * iN
+        b[F_A] = P[_P_A] * iN
+        b[F_B] = P[_P_B] * iN
+        b[F_THETA] = P[_P_TH] * iN
+        b[F_REGION] = reg
+        b[F_GAP] = P[_P_GMIN]
+    nrow = npc
+    if not have_tread and np.isfinite(tread_gap) and nrow < MAXPTS:
+        out[nrow, :] = 0.0
+        buf[nrow, :] = 0.0
+        buf[nrow, F_REGION] = REGION_TREAD
+        buf[nrow, F_GAP] = tread_gap
+        nrow += 1
+    return nrow
+
+
+@jit
+def _merge_piece(pc, into, frm):
+    """Add piece ``frm``'s accumulators to piece ``into`` (sums add, extremes combine)."""
+    for c in range(_P_ROWS):
+        if c == _P_DMAX or c == _P_PMAX or c == _P_LMAX or c == _P_QMAX:
+            pc[into, c] = max(pc[into, c], pc[frm, c])
+        elif c == _P_GMIN:
+            pc[into, c] = min(pc[into, c], pc[frm, c])
+        elif c != _P_REG:
+            pc[into, c] += pc[frm, c]
+
+
+@jit
+def strips_creep_forces(rows, n, creep, mu, gmod, nu, p, ktable, nx, forces):
+    """FASTSIM on every loaded strip of ``rows`` (``_strips_kernel`` rows with S_Q, S_L) for
+    given creepages ``creep[j] = (xi, eta, phi)``; writes ``forces[j] = (Fx, Fy, Mz)`` in each
+    strip's contact-plane axes (Mz about the strip's centre). For the Python face."""
+    Qd = np.empty(n)
+    for j in range(n):
+        Qd[j] = rows[j, S_Q]
+    aeq = np.empty(n)
+    beq = np.empty(n)
+    neq = np.empty(n)
+    _equivalent_ellipses(rows, n, Qd, aeq, beq, neq)
+    for j in range(n):
+        forces[j, 0] = forces[j, 1] = forces[j, 2] = 0.0
+        if Qd[j] <= 0.0:
+            continue
+        c11, c22, c23, _c33 = kalker_coefficients(aeq[j], beq[j], nu, ktable)
+        fx, fy, mz = strip_fastsim(
+            creep[j, 0], creep[j, 1], creep[j, 2], rows[j, S_L], Qd[j], rows[j, S_W], aeq[j],
+            beq[j], neq[j], mu, gmod, c11, c22, c23, p, nx,
+        )  # fmt: skip
+        forces[j, 0] = fx
+        forces[j, 1] = fy
+        forces[j, 2] = mz

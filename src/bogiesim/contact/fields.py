@@ -61,4 +61,10 @@ CP_CREEP = 6  # creep-force model id (bogiesim.contact.creep.MODELS)
 CP_NX = 7  # FASTSIM grid: elements along each strip, number of strips
 CP_NY = 8
 CP_NORMAL = 9  # normal-contact model id (bogiesim.contact.parameters.NORMAL_MODELS)
-NCP = 10
+CP_STRIP_DS0 = 10  # strip models: cell length in the wheel profile coordinate [m]
+CP_STRIP_WFINE = 11  # strip models: strip width on the steep flange root and face [m]
+NCP = 12
+
+NORMAL_HERTZ = 0
+NORMAL_ELASTIC_STRIPS = 1
+NORMAL_KIK_PIOTROWSKI = 2

@@ -27,9 +27,15 @@ from bogiesim.contact.fields import (
     CP_NU,
     CP_NX,
     CP_NY,
+    CP_STRIP_DS0,
+    CP_STRIP_WFINE,
     NCP,
+    NORMAL_ELASTIC_STRIPS,
+    NORMAL_HERTZ,
+    NORMAL_KIK_PIOTROWSKI,
 )
 from bogiesim.contact.hertz import effective_modulus
+from bogiesim.contact.strips import DEFAULT_DS0, DEFAULT_WFINE, check_strip_grid
 
 #: steel wheel and rail (docs/architecture.md, "Default materials")
 E_STEEL = 210.0e9  # [Pa]
@@ -44,8 +50,13 @@ NU_STEEL = 0.28  # [-]
 #: factor is continuous at first contact (the force starts from zero with the penetration).
 CONTACT_DAMPING = 10.0
 
-#: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``)
-NORMAL_MODELS: dict[str, int] = {"hertz": 0}
+#: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``):
+#: Hertz at every gap minimum; the elastic strips; the local strip model (docs/contact_mechanics.md)
+NORMAL_MODELS: dict[str, int] = {
+    "hertz": NORMAL_HERTZ,
+    "elastic_strips": NORMAL_ELASTIC_STRIPS,
+    "kik_piotrowski": NORMAL_KIK_PIOTROWSKI,
+}
 
 
 def normal_model_id(name: str) -> int:
@@ -69,6 +80,8 @@ def contact_parameters(
     E: float = E_STEEL,
     nu: float = NU_STEEL,
     damping: float = CONTACT_DAMPING,
+    strip_cell: float = DEFAULT_DS0,
+    strip_fine: float = DEFAULT_WFINE,
 ) -> np.ndarray:
     """The contact-parameter vector ``cpar`` (float64[NCP], indices ``CP_*``).
 
@@ -86,6 +99,10 @@ def contact_parameters(
         Young's modulus [Pa] and Poisson's ratio [-] of wheel and rail (the same steel).
     damping : float
         Hunt-Crossley factor alpha [s/m], >= 0.
+    strip_cell, strip_fine : float
+        Strip grid of the strip models [m]: cell length in s (the strip width on the tread)
+        and the strip width on the steep flange root and face
+        (``bogiesim.contact.strips.DEFAULT_DS0``, ``DEFAULT_WFINE``).
 
     Raises ``ValueError`` naming the offending argument.
     """
@@ -97,6 +114,7 @@ def contact_parameters(
             raise ValueError(f"{name} must be an integer in 1..1000, got {val!r}")
     if not (math.isfinite(damping) and damping >= 0.0):
         raise ValueError(f"damping must be a finite factor >= 0 [s/m], got {damping!r}")
+    check_strip_grid(strip_cell, strip_fine)
     cpar = np.zeros(NCP)
     cpar[CP_ESTAR] = effective_modulus(E, nu)
     cpar[CP_GMOD] = E / (2.0 * (1.0 + nu))
@@ -108,4 +126,6 @@ def contact_parameters(
     cpar[CP_NX] = nx
     cpar[CP_NY] = ny
     cpar[CP_NORMAL] = normal_model_id(normal)
+    cpar[CP_STRIP_DS0] = strip_cell
+    cpar[CP_STRIP_WFINE] = strip_fine
     return cpar

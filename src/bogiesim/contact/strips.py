@@ -197,11 +197,12 @@ class StripNormalContact:
         return float(self.peak.max()) if self.rows.shape[0] else 0.0
 
 
-def _check_grid(ds0: float, wfine: float) -> None:
+def check_strip_grid(ds0: float, wfine: float) -> None:
+    """ValueError naming the bad strip-grid value (cell ds0, fine width wfine [m])."""
     if not (1e-5 <= ds0 <= 5e-3 and math.isfinite(ds0)):
-        raise ValueError(f"strip cell ds0 must be in [0.01, 5] mm, got {ds0!r} m")
+        raise ValueError(f"strip cell must be in [0.01, 5] mm, got {ds0!r} m")
     if not (1e-5 <= wfine <= ds0 and math.isfinite(wfine)):
-        raise ValueError(f"fine strip width wfine must be in [0.01 mm, ds0], got {wfine!r} m")
+        raise ValueError(f"fine strip width must be in [0.01 mm, the cell], got {wfine!r} m")
 
 
 def strip_normal_contact(
@@ -228,7 +229,7 @@ def strip_normal_contact(
     from bogiesim.contact.geometry import _check_pose
 
     _check_pose(y=y, z=z, roll=roll, yaw=yaw)
-    _check_grid(ds0, wfine)
+    check_strip_grid(ds0, wfine)
     wheel, rail, wr = geom.pair(side)
     estar = effective_modulus(E, nu)
     rows = np.zeros((SK.MAXSTRIPS, SK.NS))
@@ -241,3 +242,38 @@ def strip_normal_contact(
     else:
         raise ValueError(f"unknown strip model {model!r}: elastic_strips or kik_piotrowski")
     return StripNormalContact(rows[:n].copy(), float(tread_gap), int(it))
+
+
+def strip_creep_forces(
+    contact: StripNormalContact,
+    creepages: np.ndarray,
+    mu: float,
+    *,
+    G: float = 82e9,
+    nu: float = 0.28,
+    nx: int = 20,
+    params: dict | None = None,
+) -> np.ndarray:
+    """FASTSIM along every loaded strip of ``contact`` for given strip creepages.
+
+    ``creepages[j] = (xi, eta, phi)`` [-, -, 1/m] at strip j's centre in its contact-plane axes
+    (Kalker's convention, as ``bogiesim.contact.creep``); ``params`` the FASTSIM parameters
+    (``bogiesim.contact.creep.MODEL_PARAMETERS['fastsim']``). Returns ``forces[j] = (Fx, Fy,
+    Mz)`` [N, N, N m] of the rail on the wheel at each strip, Mz about the strip's centre. The
+    flexibilities come from each strip's equivalent ellipse
+    (``_wheel_contact_kernel._equivalent_ellipses``).
+    """
+    from bogiesim.contact._wheel_contact_kernel import strips_creep_forces
+    from bogiesim.contact.creep import model_parameters
+    from bogiesim.contact.kalker import kalker_table
+
+    n = contact.rows.shape[0]
+    creep = np.ascontiguousarray(creepages, dtype=float).reshape(n, 3)
+    if not np.all(np.isfinite(creep)):
+        raise ValueError("creepages must be finite")
+    if not (0.0 < mu < 2.0):
+        raise ValueError(f"mu must be in (0, 2), got {mu!r}")
+    p = model_parameters("fastsim", params)
+    forces = np.zeros((n, 3))
+    strips_creep_forces(contact.rows, n, creep, mu, G, nu, p, kalker_table(), int(nx), forces)
+    return forces

@@ -50,9 +50,9 @@ from bogiesim.contact.fields import (
     NCP,
     NFIELDS,
 )
-from bogiesim.contact.hertz import hertz_table
 from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import contact_parameters
+from bogiesim.contact.tables import contact_tables
 from bogiesim.experiments import _rig_kernel as RK
 from bogiesim.profiles import flange_face_angle
 from bogiesim.resources import find_data_file
@@ -269,7 +269,7 @@ def build_rig(
         wheel=geometry.wheel.table,
         rail=geometry.rail.table,
         wr=np.ascontiguousarray(geometry.wr_right, dtype=float),
-        htable=hertz_table(),
+        htable=contact_tables(),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=float),
         r0=ps.r0,

@@ -22,9 +22,9 @@ from bogiesim.contact.assembly import build_contact_geometry
 from bogiesim.contact.conditions import RailCondition, load_rail_condition
 from bogiesim.contact.creep import model_parameters
 from bogiesim.contact.fields import MAXPTS, NCP, NFIELDS, WR_R0
-from bogiesim.contact.hertz import hertz_table
 from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import contact_parameters
+from bogiesim.contact.tables import contact_tables
 from bogiesim.profiles import Profile, ProfileTable
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.track import Track, TrackTable
@@ -292,7 +292,7 @@ def assemble(
         wheel=wheel,
         rail=rail,
         wr=np.ascontiguousarray(wr, dtype=np.float64),
-        htable=hertz_table(),
+        htable=contact_tables(),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=np.float64),
         bs_d=np.asarray(bump.displacement, dtype=np.float64),
