@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "plot": ("plot", "draw the standard figures of a result file"),
     "compare": ("compare", "overlay several result files"),
     "geometry": ("geometry", "rigid contact geometry: delta-r, contact angles, conicity"),
+    "contact": ("contact", "the contact of one wheel at given poses: patches, forces, pressure"),
     "creep": ("creep", "creep-force saturation curves and contact-patch maps"),
     "analytic": ("analytic", "the paper's analytical flange-climbing model and its figures"),
     "study": ("study", "the paper's multibody experiments (fig4b, fig6b, climb, curving)"),

@@ -328,3 +328,44 @@ def strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, bound):
         xc -= dx
     dA = dx * width
     return sx * dA, sy * dA, sxy * dA
+
+
+@jit
+def strip_field(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, bound, x, p, px, py, slip):
+    """:func:`strip_forces` with the traction field, for plots: element centres ``x`` [m]
+    (from the strip centre), pressure ``p``, tractions ``px, py`` [Pa] and ``slip`` (1 on the
+    traction bound), arrays of nx. Returns (Fx, Fy, Mz) as :func:`strip_forces`."""
+    k1 = xi / L1
+    k2 = eta / L2
+    k3 = phi / L3
+    dx = 2.0 * L / nx
+    c = mu * 3.0 * math.pi * q / 8.0 if bound == PARABOLIC else mu * q
+    tx = ty = sx = sy = sxy = 0.0
+    h = 0.5 * dx
+    xc = L - h
+    xmid = L - 0.5 * h
+    for i in range(nx):
+        tx -= h * k1
+        ty -= h * (k2 + k3 * xmid)
+        t = 1.0 - (2.0 * i + 1.0) / nx
+        u = 1.0 - t * t
+        g = c * u if bound == PARABOLIC else c * math.sqrt(u)
+        tt = tx * tx + ty * ty
+        slip[i] = 0
+        if tt > g * g:
+            sc = g / math.sqrt(tt)
+            tx *= sc
+            ty *= sc
+            slip[i] = 1
+        x[i] = xc
+        p[i] = q * math.sqrt(u)
+        px[i] = tx
+        py[i] = ty
+        sx += tx
+        sy += ty
+        sxy += xc * ty
+        h = dx
+        xmid = xc - 0.5 * dx
+        xc -= dx
+    dA = dx * width
+    return sx * dA, sy * dA, sxy * dA

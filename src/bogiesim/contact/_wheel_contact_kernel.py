@@ -457,26 +457,28 @@ def strip_fastsim(xi, eta, phi, L, Q, width, a, b, neq, mu, gmod, c11, c22, c23,
     return strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, int(p[0]))
 
 
-@jit
-def strip_wheel_contact(
-    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
-    cpar, tables, ktable, creep_p, buf, out,
-):  # fmt: skip
-    """:func:`wheel_contact` with a strip normal model (``cpar[CP_NORMAL]`` != hertz).
+#: columns of the per-strip state array of :func:`strip_state`
+ST_RX, ST_RY, ST_RZ = 0, 1, 2  # strip centre from the wheelset centre, local track axes [m]
+ST_FX, ST_FY, ST_FZ = 3, 4, 5  # total force of the strip on the wheel [N]
+ST_MZ = 6  # spin moment about the strip centre [N m]
+ST_XI, ST_ETA, ST_PHI = 7, 8, 9  # strip creepages [-, -, 1/m]
+ST_POWER = 10  # friction power [W]
+ST_REGION = 11
+ST_VX, ST_VY, ST_VZ = 12, 13, 14  # slip velocity at the strip centre [m/s]
+ST_WX, ST_WY, ST_WZ = 15, 16, 17  # angular velocity of the strip's body [rad/s]
+NST = 18
 
-    The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
-    model, Hunt-Crossley damping strip by strip on each strip's approach rate, the
-    creepages of each strip from the material point velocities at its centre (strip-wise:
-    the rolling radius and the normal vary across a wide patch), FASTSIM along each strip
-    (``_fastsim_kernel.strip_forces``; flexibilities of the strip's equivalent ellipse,
-    :func:`_equivalent_ellipses`) or, for the other creep models, the model on each piece's
-    equivalent ellipse. Pieces: runs of loaded strips of one region (a patch across the
-    flange/tread split is two pieces, its forces shared by where its strips lie); one row of
-    ``buf``/``out`` each (at most MAXPTS: the smallest are merged into a neighbour), with the
-    columns of the Hertz path meaning the same: the piece's reference point (load centroid)
-    and normal (of its resultant normal force), its resultant force and moment about the
-    wheelset centre, creepages at the reference point, the spin moment about it. When no
-    tread strip carries load, one more row holds the smallest tread gap (K_ACTIVE = 0).
+
+@jit
+def strip_state(
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, tables, ktable, creep_p, rows, Qd, st, aeq, beq, neq,
+):  # fmt: skip
+    """Strips of one wheel with their loads and forces (the strip path of wheel_contact).
+
+    Fills ``rows`` (``_strips_kernel`` rows), the damped strip loads ``Qd`` [N/m], the state
+    ``st`` (columns ``ST_*``) and each strip's equivalent ellipse (``aeq, beq`` [m], ``neq``
+    [N]); arrays of MAXSTRIPS rows. Returns (n, tread_gap). Steps in :func:`strip_wheel_contact`.
     """
     estar = cpar[CP_ESTAR]
     gmod = cpar[CP_GMOD]
@@ -484,8 +486,6 @@ def strip_wheel_contact(
     hc = cpar[CP_HC]
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_NX])
-    ny = int(cpar[CP_NY])
-    rows = np.empty((MAXSTRIPS, NS))
     n, tread_gap = strip_geometry(
         wheel, rail, wr, yl, zl, rl, wl, cpar[CP_STRIP_DS0], cpar[CP_STRIP_WFINE], tables, rows
     )
@@ -499,8 +499,8 @@ def strip_wheel_contact(
     dw = wr[WR_SIDE] * wr[WR_D]
     wcx, wcy, wcz = dw * eax, dw * eay, dw * eaz
     # per strip: damped load, creepages, forces
-    Qd = np.zeros(n)
-    st = np.zeros((n, 18))  # r, F, Mz, xi, eta, phi, power, region, slip (3), omega (3)
+    Qd[:n] = 0.0
+    st[:n, :] = 0.0
     for j in range(n):
         r = rows[j]
         if r[S_Q] <= 0.0:
@@ -517,9 +517,6 @@ def strip_wheel_contact(
         st[j, 11] = reg
         st[j, 12], st[j, 13], st[j, 14] = dvx, dvy, dvz
         st[j, 15], st[j, 16], st[j, 17] = wxr, wyr, wzr
-    aeq = np.empty(n)
-    beq = np.empty(n)
-    neq = np.empty(n)
     _equivalent_ellipses(rows, n, Qd, aeq, beq, neq)
     a_prev = b_prev = -1.0
     c11 = c22 = c23 = 0.0
@@ -552,6 +549,50 @@ def strip_wheel_contact(
         st[j, 6] = mz
         st[j, 7], st[j, 8], st[j, 9] = xi, eta, phi
         st[j, 10] = -V * (fx * xi + fy * eta + mz * phi)
+    return n, tread_gap
+
+
+@jit
+def strip_wheel_contact(
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, tables, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """:func:`wheel_contact` with a strip normal model (``cpar[CP_NORMAL]`` != hertz).
+
+    The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
+    model, Hunt-Crossley damping strip by strip on each strip's approach rate, the
+    creepages of each strip from the material point velocities at its centre (strip-wise:
+    the rolling radius and the normal vary across a wide patch), FASTSIM along each strip
+    (``_fastsim_kernel.strip_forces``; flexibilities of the strip's equivalent ellipse,
+    :func:`_equivalent_ellipses`) or, for the other creep models, the model on each piece's
+    equivalent ellipse. Pieces: runs of loaded strips of one region (a patch across the
+    flange/tread split is two pieces, its forces shared by where its strips lie); one row of
+    ``buf``/``out`` each (at most MAXPTS: the smallest are merged into a neighbour), with the
+    columns of the Hertz path meaning the same: the piece's reference point (load centroid)
+    and normal (of its resultant normal force), its resultant force and moment about the
+    wheelset centre, creepages at the reference point, the spin moment about it. When no
+    tread strip carries load, one more row holds the smallest tread gap (K_ACTIVE = 0).
+    """
+    rows = np.empty((MAXSTRIPS, NS))
+    Qd = np.empty(MAXSTRIPS)
+    st = np.empty((MAXSTRIPS, NST))
+    aeq = np.empty(MAXSTRIPS)
+    beq = np.empty(MAXSTRIPS)
+    neq = np.empty(MAXSTRIPS)
+    n, tread_gap = strip_state(
+        wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+        cpar, tables, ktable, creep_p, rows, Qd, st, aeq, beq, neq,
+    )  # fmt: skip
+    gmod = cpar[CP_GMOD]
+    nu = cpar[CP_NU]
+    model = int(cpar[CP_CREEP])
+    nx = int(cpar[CP_NX])
+    ny = int(cpar[CP_NY])
+    cr, sr = math.cos(rl), math.sin(rl)
+    cyw, syw = math.cos(wl), math.sin(wl)
+    eax, eay, eaz = -cr * syw, cr * cyw, sr
+    dw = wr[WR_SIDE] * wr[WR_D]
+    wcx, wcy, wcz = dw * eax, dw * eay, dw * eaz
     # pieces: runs of loaded strips of one region
     pc = np.zeros((_MAXPIECE, _P_ROWS))
     npc = 0
