@@ -244,6 +244,13 @@ class ContactSettings:
         doc="creep-model parameters overriding the rail condition's and the model's defaults "
         "(bogiesim.contact.creep.MODEL_PARAMETERS, e.g. fastsim: {bound: elliptic})",
     )
+    normal: str = param(
+        "hertz",
+        choices=("hertz", "kik_piotrowski", "elastic_strips"),
+        doc="normal-contact model: hertz (Hertz at every gap minimum), kik_piotrowski (strips "
+        "fixed in the wheel, local Hertz slices: non-Hertzian, continuous), elastic_strips "
+        "(strips coupled through the half-space: accurate, slow); docs/contact_mechanics.md",
+    )
     nx: int = param(_DEFAULT_GRID[0], min=2, max=200, doc="FASTSIM grid: elements along each strip")
     ny: int = param(_DEFAULT_GRID[1], min=2, max=200, doc="FASTSIM grid: number of strips")
     rail_condition: Path = param(

@@ -8,9 +8,8 @@ import csv
 import pytest
 
 from bogiesim.cli import main
-from bogiesim.commands.contact import PATCH_COLUMNS, WHEEL_COLUMNS
+from bogiesim.commands.contact import PATCH_COLUMNS, WHEEL_COLUMNS, command_parameters
 from bogiesim.contact.assembly import build_contact_geometry
-from bogiesim.contact.parameters import contact_parameters
 from bogiesim.contact.wheel import position_for_load, rigid_position, wheel_contact_at
 
 
@@ -43,7 +42,7 @@ def test_values_are_the_apis(tmp_path):
     assert main(args) == 0
     assert not (out / "patches.png").exists()  # the figure is for a single pose
     geom = build_contact_geometry("S1002", "UIC60")
-    cpar = contact_parameters(mu_tread=0.25, mu_flange=0.25, normal="kik_piotrowski")
+    cpar = command_parameters(0.25, "kik_piotrowski")
     wheels = _read(out / "wheel.csv")
     patches = _read(out / "patches.csv")
     assert [float(w["y_mm"]) for w in wheels] == [4.0, 5.25, 6.5]

@@ -57,3 +57,33 @@ def test_bogie_model_and_rig_carry_the_same_vector():
     model = build_model(dataclasses.replace(sc, contact=cs))
     rig = build_rig(mu=0.25)
     assert np.array_equal(model.cpar, rig.cpar)
+
+
+@pytest.mark.parametrize("normal", ["kik_piotrowski", "elastic_strips", "hertz"])
+def test_scenario_key_selects_the_normal_model(normal):
+    """contact.normal reaches both the bogie model's and the rig's contact parameters."""
+    from bogiesim.contact.parameters import NORMAL_MODELS
+    from bogiesim.experiments.flange_contact import build_rig, default_scenario
+    from bogiesim.scenario import load_scenario
+    from bogiesim.simulation.model import build_model
+
+    sc = load_scenario(ROOT / "scenarios" / "curve_R250.yaml")
+    sc = dataclasses.replace(sc, contact=dataclasses.replace(sc.contact, normal=normal))
+    assert build_model(sc).cpar[F.CP_NORMAL] == NORMAL_MODELS[normal]
+    rs = default_scenario()
+    rs = dataclasses.replace(rs, contact=dataclasses.replace(rs.contact, normal=normal))
+    assert build_rig(rs).cpar[F.CP_NORMAL] == NORMAL_MODELS[normal]
+
+
+def test_unknown_normal_model_in_a_scenario_is_named(tmp_path):
+    from bogiesim.scenario import load_scenario
+
+    text = (ROOT / "scenarios" / "flange_climb.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    if "contact:" in text:
+        text = text.replace("contact:", "contact:\n  normal: winkler", 1)
+    else:
+        text += "\ncontact:\n  normal: winkler\n"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match="normal"):
+        load_scenario(bad)

@@ -21,6 +21,7 @@ import numpy as np
 from bogiesim.cli import CommandError
 from bogiesim.contact.assembly import TrackAssembly, build_contact_geometry, parse_inclination
 from bogiesim.contact.parameters import NORMAL_MODELS, contact_parameters
+from bogiesim.contact.strips import DEFAULT_DS0, DEFAULT_WFINE
 from bogiesim.contact.wheel import position_for_load, rigid_position, wheel_contact_at
 
 PATCH_COLUMNS = [
@@ -84,6 +85,14 @@ def parse_range(text: str) -> np.ndarray:
     return values
 
 
+def command_parameters(mu: float, normal: str) -> np.ndarray:
+    """The contact parameters of the command: the strip models on their fine grid
+    (``bogiesim.contact.strips.DEFAULT_DS0`` / ``DEFAULT_WFINE``, 20 FASTSIM elements along a
+    strip; the dynamics use a coarser one, ``bogiesim.contact.parameters.DYNAMICS_DS0``)."""
+    return contact_parameters(mu_tread=mu, mu_flange=mu, normal=normal, strip_cell=DEFAULT_DS0,
+                              strip_fine=DEFAULT_WFINE, strip_nx=20)  # fmt: skip
+
+
 def _check_args(args: argparse.Namespace) -> None:
     if not (args.fz > 0.0 and math.isfinite(args.fz) and args.fz < 1e6):
         raise CommandError(f"--fz-N must be in (0, 1e6) N, got {args.fz:g}")
@@ -110,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         back_to_back=args.back_to_back_mm * 1e-3, r0=args.r0_mm * 1e-3,
     )  # fmt: skip
     geom = build_contact_geometry(args.wheel, args.rail, assembly)
-    cpar = contact_parameters(mu_tread=args.mu, mu_flange=args.mu, normal=args.normal)
+    cpar = command_parameters(args.mu, args.normal)
     spin = args.speed / assembly.r0 if args.spin is None else args.spin
     yaw = args.yaw_mrad * 1e-3
     results = []

@@ -134,7 +134,7 @@ def _kappa(A, B, tab):
 
 
 @jit_inline
-def _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab, out):
+def _strip_row(wheel, rail, wr, s, h, ev, cr, sr, cy, sy, tab, out):
     """Fill a strip row (``F_*`` at the trace-line point of ``s``, then ``S_W, S_A, S_B,
     S_KAPPA``) for a strip of s-width ``h``; the same quantities as the contact search's
     ``_fill_point`` (normal, curvatures, penetration along the normal), plus the gap
@@ -147,11 +147,10 @@ def _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, t
     and yaw; t = t1 (e_x made tangent; on the trace line e_x is tangent) for A, t2 = n x t1
     for B, to which the rail adds its profile curvature (the rail is straight along x).
     Without yaw t1 = e_c and A = k_c/2 = cos(gamma_w)/(2 r), the classical value.
+    ``ev`` is ``_strip_gap``'s evaluation at s (with the wheelset's lateral position appended).
     """
     side = wr[WR_SIDE]
-    gap, F, dF, ddF, r, st, ct, tx, ty, tz, u, dhr, ddhr = _strip_gap(
-        wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca
-    )
+    gap, F, dF, ddF, r, st, ct, tx, ty, tz, u, dhr, ddhr, y_ws = ev
     wn = math.sqrt(1.0 + dF * dF)
     iwn = 1.0 / wn
     # normal force direction on the wheel (minus the wheel's outward normal), track axes
@@ -263,13 +262,13 @@ def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows
             h = ds0 / m
             for i in range(m):
                 s = sc_ + (i + 0.5) * h
-                g = _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)[0]
+                ev = _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+                g = ev[0]
                 if s > s_split and g < tread_gap:
                     tread_gap = g
                 if g >= 0.0 or n >= MAXSTRIPS:
                     continue
-                _strip_row(wheel, rail, wr, s, h, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca, tab,
-                           rows[n])  # fmt: skip
+                _strip_row(wheel, rail, wr, s, h, (*ev, y_ws), cr, sr, cy, sy, tab, rows[n])
                 n += 1
     return n, tread_gap
 

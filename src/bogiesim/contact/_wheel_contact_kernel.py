@@ -50,6 +50,7 @@ from bogiesim.contact.fields import (
     CP_NX,
     CP_NY,
     CP_STRIP_DS0,
+    CP_STRIP_NX,
     CP_STRIP_WFINE,
     F_A,
     F_B,
@@ -485,7 +486,7 @@ def strip_state(
     nu = cpar[CP_NU]
     hc = cpar[CP_HC]
     model = int(cpar[CP_CREEP])
-    nx = int(cpar[CP_NX])
+    nx = int(cpar[CP_STRIP_NX])  # FASTSIM elements along each strip
     n, tread_gap = strip_geometry(
         wheel, rail, wr, yl, zl, rl, wl, cpar[CP_STRIP_DS0], cpar[CP_STRIP_WFINE], tables, rows
     )
@@ -588,7 +589,7 @@ def strip_wheel_contact(
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_NX])
     ny = int(cpar[CP_NY])
-    cr, sr = math.cos(rl), math.sin(rl)
+    cr, sr = math.cos(rl), math.sin(rl)  # (nx, ny: the other creep models' ellipse grid)
     cyw, syw = math.cos(wl), math.sin(wl)
     eax, eay, eaz = -cr * syw, cr * cyw, sr
     dw = wr[WR_SIDE] * wr[WR_D]

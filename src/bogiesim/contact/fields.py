@@ -63,7 +63,8 @@ CP_NY = 8
 CP_NORMAL = 9  # normal-contact model id (bogiesim.contact.parameters.NORMAL_MODELS)
 CP_STRIP_DS0 = 10  # strip models: cell length in the wheel profile coordinate [m]
 CP_STRIP_WFINE = 11  # strip models: strip width on the steep flange root and face [m]
-NCP = 12
+CP_STRIP_NX = 12  # strip models: FASTSIM elements along each strip
+NCP = 13
 
 NORMAL_HERTZ = 0
 NORMAL_ELASTIC_STRIPS = 1

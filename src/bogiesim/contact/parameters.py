@@ -28,6 +28,7 @@ from bogiesim.contact.fields import (
     CP_NX,
     CP_NY,
     CP_STRIP_DS0,
+    CP_STRIP_NX,
     CP_STRIP_WFINE,
     NCP,
     NORMAL_ELASTIC_STRIPS,
@@ -35,7 +36,7 @@ from bogiesim.contact.fields import (
     NORMAL_KIK_PIOTROWSKI,
 )
 from bogiesim.contact.hertz import effective_modulus
-from bogiesim.contact.strips import DEFAULT_DS0, DEFAULT_WFINE, check_strip_grid
+from bogiesim.contact.strips import check_strip_grid
 
 #: steel wheel and rail (docs/architecture.md, "Default materials")
 E_STEEL = 210.0e9  # [Pa]
@@ -49,6 +50,17 @@ NU_STEEL = 0.28  # [-]
 #: between 0 and 250 kN at ~100 Hz; with 10 s/m the same run settles to steady forces. The
 #: factor is continuous at first contact (the force starts from zero with the penetration).
 CONTACT_DAMPING = 10.0
+
+#: strip grid of the strip models in the dynamics (bogie model, flange rig): 1.5 mm cells on
+#: the tread, 0.35 mm strips on the flange root and face, 10 FASTSIM elements along a strip,
+#: chosen by measurement for the speed budget (kik_piotrowski at most twice the Hertz path per
+#: right-hand-side call of curve_R250: benchmarks/bench_contact_strips.py); against the
+#: 4 times finer grid the normal force at a given pose is within 14 % (a narrow tread patch
+#: 4 mm wide), 5 % at the flange (tests/contact/test_strips.py). The contact command and the
+#: validation use bogiesim.contact.strips.DEFAULT_DS0 / DEFAULT_WFINE (0.5 / 0.15 mm).
+DYNAMICS_DS0 = 1.5e-3  # [m]
+DYNAMICS_WFINE = 0.35e-3  # [m]
+DYNAMICS_STRIP_NX = 10
 
 #: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``):
 #: Hertz at every gap minimum; the elastic strips; the local strip model (docs/contact_mechanics.md)
@@ -80,8 +92,9 @@ def contact_parameters(
     E: float = E_STEEL,
     nu: float = NU_STEEL,
     damping: float = CONTACT_DAMPING,
-    strip_cell: float = DEFAULT_DS0,
-    strip_fine: float = DEFAULT_WFINE,
+    strip_cell: float = DYNAMICS_DS0,
+    strip_fine: float = DYNAMICS_WFINE,
+    strip_nx: int = DYNAMICS_STRIP_NX,
 ) -> np.ndarray:
     """The contact-parameter vector ``cpar`` (float64[NCP], indices ``CP_*``).
 
@@ -101,8 +114,10 @@ def contact_parameters(
         Hunt-Crossley factor alpha [s/m], >= 0.
     strip_cell, strip_fine : float
         Strip grid of the strip models [m]: cell length in s (the strip width on the tread)
-        and the strip width on the steep flange root and face
-        (``bogiesim.contact.strips.DEFAULT_DS0``, ``DEFAULT_WFINE``).
+        and the strip width on the steep flange root and face; default the dynamics grid
+        (:data:`DYNAMICS_DS0`, :data:`DYNAMICS_WFINE`).
+    strip_nx : int
+        FASTSIM elements along each strip of the strip models (1 to 1000).
 
     Raises ``ValueError`` naming the offending argument.
     """
@@ -115,6 +130,8 @@ def contact_parameters(
     if not (math.isfinite(damping) and damping >= 0.0):
         raise ValueError(f"damping must be a finite factor >= 0 [s/m], got {damping!r}")
     check_strip_grid(strip_cell, strip_fine)
+    if int(strip_nx) != strip_nx or not (1 <= strip_nx <= 1000):
+        raise ValueError(f"strip_nx must be an integer in 1..1000, got {strip_nx!r}")
     cpar = np.zeros(NCP)
     cpar[CP_ESTAR] = effective_modulus(E, nu)
     cpar[CP_GMOD] = E / (2.0 * (1.0 + nu))
@@ -128,4 +145,5 @@ def contact_parameters(
     cpar[CP_NORMAL] = normal_model_id(normal)
     cpar[CP_STRIP_DS0] = strip_cell
     cpar[CP_STRIP_WFINE] = strip_fine
+    cpar[CP_STRIP_NX] = strip_nx
     return cpar

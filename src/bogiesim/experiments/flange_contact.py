@@ -259,7 +259,12 @@ def build_rig(
     # the bogie model's contact (Hunt-Crossley damping only damps the transients: there is
     # no approach rate in the steady state)
     par[RK.R_CONTACT : RK.R_CONTACT + NCP] = contact_parameters(
-        mu_tread=mu_t, mu_flange=mu_f, creep_model=cs.model, nx=cs.nx, ny=cs.ny
+        mu_tread=mu_t,
+        mu_flange=mu_f,
+        creep_model=cs.model,
+        nx=cs.nx,
+        ny=cs.ny,
+        normal=cs.normal,
     )
     par[RK.R_CY] = par[RK.R_CZ] = RIG_DAMPING
     beta_max = flange_face_angle(geometry.wheel.table, ps.s_split)

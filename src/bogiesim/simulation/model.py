@@ -147,6 +147,7 @@ def _parameter_vector(
     creep_model: str,
     nx: int,
     ny: int,
+    normal: str = "hertz",
 ) -> np.ndarray:
     """The kernel's parameter vector ``par`` (indices ``P_*`` of the kernel module)."""
     v = vehicle
@@ -188,7 +189,7 @@ def _parameter_vector(
     p[K.P_ZC] = -v.carbody.cg_height
     p[K.P_ZBS] = -se.bump_stop.height
     p[K.P_CONTACT : K.P_CONTACT + NCP] = contact_parameters(
-        mu_tread=mu[0], mu_flange=mu[1], creep_model=creep_model, nx=nx, ny=ny
+        mu_tread=mu[0], mu_flange=mu[1], creep_model=creep_model, nx=nx, ny=ny, normal=normal
     )
     p[K.P_BMU] = design_settings.flange_bearing_mu
     p[K.P_BD] = design_settings.flange_bearing_diameter
@@ -243,6 +244,7 @@ def build_model(
         ny=cs.ny,
         design_settings=vs,
         rail_condition=condition,
+        normal=cs.normal,
     )
 
 
@@ -263,8 +265,10 @@ def assemble(
     ny: int,
     design_settings,
     rail_condition: RailCondition | None = None,
+    normal: str = "hertz",
 ) -> Model:
-    """Assemble a :class:`Model` from its parts (what :func:`build_model` and tests use)."""
+    """Assemble a :class:`Model` from its parts (what :func:`build_model` and tests use);
+    ``normal`` the normal-contact model (``bogiesim.contact.parameters.NORMAL_MODELS``)."""
     if not (speed > 0.0 and math.isfinite(speed)):
         raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
     for name, val in zip(("mu_tread", "mu_flange"), mu, strict=True):
@@ -272,7 +276,7 @@ def assemble(
             raise ValueError(f"{name} must be in (0, 2), got {val!r}")
     r0 = float(wr[0, WR_R0])
     par = _parameter_vector(
-        vehicle, design_settings, speed, start_distance, r0, mu, creep_model, nx, ny
+        vehicle, design_settings, speed, start_distance, r0, mu, creep_model, nx, ny, normal
     )
     bump = vehicle.secondary.bump_stop
     margin = 10.0 + 2 * vehicle.semi_wheelbase

@@ -1,0 +1,138 @@
+"""Speed of the normal-contact models: per wheel, and per right-hand-side call of curve_R250.
+
+``run()``:
+
+- the per-wheel contact (``wheel_contact``: geometry, normal model, creep forces) at four
+  poses of an S1002 wheel on UIC60 1:40 carrying about 65 kN (centred, tread, root, flange),
+  timed inside a jitted loop, for every normal model at its default grid;
+- the right-hand side of ``scenarios/curve_R250.yaml`` at the state 60 m along the track
+  (reached by running with Hertz, as ``bench_dynamics``), the same state evaluated with each
+  normal model: repeats interleaved (hertz, kik_piotrowski, hertz, ...) so that the machine's
+  load hits both alike; min and median of the repeats, and the ratio to Hertz (the issue's
+  budget: the default at most 2x Hertz).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numba
+import numpy as np
+
+from bogiesim.contact import _wheel_contact_kernel as W
+from bogiesim.contact import fields as fc
+from bogiesim.contact.assembly import build_contact_geometry
+from bogiesim.contact.creep import model_parameters
+from bogiesim.contact.kalker import kalker_table
+from bogiesim.contact.parameters import NORMAL_MODELS, contact_parameters
+from bogiesim.contact.tables import contact_tables
+from bogiesim.contact.wheel import position_for_load, rigid_position
+
+RESULT = "contact_strips"
+POSES = {"centred": (0.0, 0.0), "tread": (3e-3, 7.2e-3), "root": (5.6e-3, 0.0),
+         "flange": (6.6e-3, 15e-3)}  # fmt: skip
+LOAD = 65e3  # [N]
+V = 20.0
+
+
+@numba.njit
+def _loop(wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p, buf, out, reps):
+    n = 0
+    for _ in range(reps):
+        n = W.wheel_contact(wheel, rail, wr, 0.0, y, z, roll, yaw, 0.0, 0.0, 0.0, 0.0, 0.0, om,
+                            om, V, 0.0, cpar, tables, ktable, creep_p, buf, out)  # fmt: skip
+    return n
+
+
+def per_wheel(quick: bool) -> list[dict]:
+    geom = build_contact_geometry("S1002", "UIC60")
+    wheel, rail, wr = geom.pair("right")
+    tables, ktable = contact_tables(), kalker_table()
+    creep_p = np.array([model_parameters("fastsim")] * 2)
+    buf = np.zeros((fc.MAXPTS, fc.NFIELDS))
+    out = np.zeros((fc.MAXPTS, W.NK))
+    om = V / 0.46
+    reps = 50 if quick else 2000
+    rows = []
+    for pose, (y, yaw) in POSES.items():
+        roll = rigid_position(geom, y, yaw)[1]
+        for name in NORMAL_MODELS:
+            if quick and name == "elastic_strips":
+                continue
+            cpar = contact_parameters(mu_tread=0.3, mu_flange=0.3, normal=name)
+            z = position_for_load(geom, "right", y, roll, yaw, LOAD, cpar=cpar, spin=om, speed=V)
+            args = (wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p, buf, out)
+            _loop(*args, 1)
+            n = reps // 20 if name == "elastic_strips" else reps
+            best = np.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                _loop(*args, n)
+                best = min(best, (time.perf_counter() - t0) / n * 1e6)
+            rows.append({"name": f"wheel {pose}: {name}", "value": best, "unit": "us",
+                         "goal": "", "met": None})  # fmt: skip
+    return rows
+
+
+def rhs_models(quick: bool) -> tuple[list[dict], dict]:
+    import bench_dynamics as bd
+
+    from bogiesim.simulation.simulate import simulate
+
+    sc, model, y0 = bd._model("curve_R250.yaml")
+    t_end = (bd.RHS_DISTANCE_M - sc.run.start_distance) / model.speed
+    if quick:
+        t_end = 0.2  # a state near the start: the suite only has to run
+    states = []
+    simulate(model, y0, t_end, on_sample=lambda ev: states.append(ev), **bd.SOLVER)
+    t, y = states[-1].t, states[-1].y
+    models = ["hertz", "kik_piotrowski"]
+    calls = 50 if quick else 1000
+    repeats = 2 if quick else 7
+    times = {m: [] for m in models}
+    for _ in range(repeats):
+        for m in models:  # interleaved: hertz, kik_piotrowski, hertz, ...
+            model.cpar[fc.CP_NORMAL] = NORMAL_MODELS[m]
+            model.rhs(t, y)
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                model.rhs(t, y)
+            times[m].append((time.perf_counter() - t0) / calls * 1e6)
+    # the slow accurate model once, a few calls
+    model.cpar[fc.CP_NORMAL] = NORMAL_MODELS["elastic_strips"]
+    model.rhs(t, y)
+    n_es = 3 if quick else 30
+    t0 = time.perf_counter()
+    for _ in range(n_es):
+        model.rhs(t, y)
+    es = (time.perf_counter() - t0) / n_es * 1e6
+    model.cpar[fc.CP_NORMAL] = NORMAL_MODELS["hertz"]
+    rows = []
+    for m in models:
+        rows.append({"name": f"curve_R250 rhs: {m} (min)", "value": min(times[m]), "unit": "us",
+                     "goal": "", "met": None})  # fmt: skip
+        rows.append({"name": f"curve_R250 rhs: {m} (median)",
+                     "value": statistics.median(times[m]), "unit": "us", "goal": "",
+                     "met": None})  # fmt: skip
+    ratio = statistics.median(times["kik_piotrowski"]) / statistics.median(times["hertz"])
+    rows.append({"name": "curve_R250 rhs: kik_piotrowski / hertz (medians)", "value": ratio,
+                 "unit": "-", "goal": "<= 2", "met": bool(ratio <= 2.0)})  # fmt: skip
+    rows.append({"name": "curve_R250 rhs: elastic_strips", "value": es, "unit": "us",
+                 "goal": "", "met": None})  # fmt: skip
+    return rows, {"state_time_s": float(t), "repeats": repeats, "calls": calls,
+                  "times_us": times}  # fmt: skip
+
+
+def run(quick: bool = False) -> dict:
+    rows, meta = rhs_models(quick)
+    return {
+        "title": "normal-contact models: per wheel (65 kN) and per curve_R250 rhs call, one core",
+        "results": per_wheel(quick) + rows,
+        "meta": meta,
+    }
+
+
+if __name__ == "__main__":
+    for r in run()["results"]:
+        print(r)
