@@ -245,7 +245,7 @@ class ContactSettings:
         "(bogiesim.contact.creep.MODEL_PARAMETERS, e.g. fastsim: {bound: elliptic})",
     )
     normal: str = param(
-        "hertz",
+        "kik_piotrowski",
         choices=("hertz", "kik_piotrowski", "elastic_strips"),
         doc="normal-contact model: hertz (Hertz at every gap minimum), kik_piotrowski (strips "
         "fixed in the wheel, local Hertz slices: non-Hertzian, continuous), elastic_strips "

@@ -51,6 +51,15 @@ NU_STEEL = 0.28  # [-]
 #: factor is continuous at first contact (the force starts from zero with the penetration).
 CONTACT_DAMPING = 10.0
 
+#: the same factor for the strip models [s/m]. Their contact is stiffer where it is
+#: conformal (the flange root and face: the patch grows quickly with the overlap, k >> 1.5 N/d),
+#: so alpha N is a smaller fraction of critical there. Measured on the TKS solid bogie in the
+#: R = 250 m curve at 70 km/h (tests/test_simulate.py's steady curve): with 10 s/m the leading
+#: outer wheel runs into a 55 Hz limit cycle in flange contact (lateral force 19-70 kN), with
+#: 30 s/m a residual 8 kN one, with 50 s/m it settles to the Hertz run's steady force (34.8 kN
+#: against 35.0 kN). The vertical bounce on the tread is then about critically damped.
+STRIP_DAMPING = 50.0
+
 #: strip grid of the strip models in the dynamics (bogie model, flange rig): 1.5 mm cells on
 #: the tread, 0.35 mm strips on the flange root and face, 10 FASTSIM elements along a strip,
 #: chosen by measurement for the speed budget (kik_piotrowski at most twice the Hertz path per
@@ -91,7 +100,7 @@ def contact_parameters(
     normal: str = "hertz",
     E: float = E_STEEL,
     nu: float = NU_STEEL,
-    damping: float = CONTACT_DAMPING,
+    damping: float | None = None,
     strip_cell: float = DYNAMICS_DS0,
     strip_fine: float = DYNAMICS_WFINE,
     strip_nx: int = DYNAMICS_STRIP_NX,
@@ -110,8 +119,9 @@ def contact_parameters(
         Normal-contact model (:data:`NORMAL_MODELS`).
     E, nu : float
         Young's modulus [Pa] and Poisson's ratio [-] of wheel and rail (the same steel).
-    damping : float
-        Hunt-Crossley factor alpha [s/m], >= 0.
+    damping : float, optional
+        Hunt-Crossley factor alpha [s/m], >= 0; default :data:`CONTACT_DAMPING` for Hertz,
+        :data:`STRIP_DAMPING` for the strip models.
     strip_cell, strip_fine : float
         Strip grid of the strip models [m]: cell length in s (the strip width on the tread)
         and the strip width on the steep flange root and face; default the dynamics grid
@@ -127,6 +137,8 @@ def contact_parameters(
     for name, val in (("nx", nx), ("ny", ny)):
         if int(val) != val or not (1 <= val <= 1000):
             raise ValueError(f"{name} must be an integer in 1..1000, got {val!r}")
+    if damping is None:
+        damping = CONTACT_DAMPING if normal == "hertz" else STRIP_DAMPING
     if not (math.isfinite(damping) and damping >= 0.0):
         raise ValueError(f"damping must be a finite factor >= 0 [s/m], got {damping!r}")
     check_strip_grid(strip_cell, strip_fine)
