@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
+import math
 import sys
 
 from bogiesim import __version__
@@ -24,11 +26,34 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "creep": ("creep", "creep-force saturation curves and contact-patch maps"),
     "analytic": ("analytic", "the paper's analytical flange-climbing model and its figures"),
     "study": ("study", "the paper's multibody experiments (fig4b, fig6b, climb, curving)"),
+    "stability": (
+        "stability",
+        "running stability: eigenvalues, linear and nonlinear critical speeds",
+    ),
+    "sweep": ("sweep", "parameter sweeps of a scenario on all cores or a Dask cluster"),
 }
 
 
 class CommandError(Exception):
     """A user-facing error: printed without a traceback, exit status 2."""
+
+
+def finite_float(text: str) -> float:
+    """argparse type of a number flag: a finite float (``nan`` and ``inf`` are refused, so
+    that no result is computed from them)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: a finite number is needed")
+    return value
+
+
+def _os_error_text(exc: OSError) -> str:
+    """One line for an operating-system error: the path and what went wrong."""
+    where = f"{exc.filename}: " if exc.filename is not None else ""
+    return f"{where}{exc.strerror or exc}"
 
 
 def _available(name: str) -> bool:
@@ -68,6 +93,12 @@ def main(argv: list[str] | None = None) -> int:
         # Input errors from the API carry the file / key / line in their message.
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path that cannot be written or read (disk full, permissions)
+        print(f"error: {_os_error_text(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM in 'run', outside the run itself
+        print(f"stopped: {str(exc) or 'interrupted by the user'}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -46,18 +46,31 @@ except ImportError:  # pragma: no cover - only while the contact package is inco
 #: admissible rail inclinations: YAML text -> slope (tan of the angle)
 RAIL_INCLINATIONS = {"1:40": 1 / 40, "1:20": 1 / 20, "0": 0.0}
 
+#: largest result file a run may record [bytes]; beyond it the scenario is refused
+MAX_OUTPUT_BYTES = 2e9
+
 
 class ScenarioError(config.ConfigError):
     """An invalid scenario: the message names the file, the key path and the line."""
 
 
-def _inclination_to_rad(value) -> float:
+def rail_inclination_slope(value) -> float:
+    """Slope (tan of the angle) of an admissible rail inclination, ``'1:40'`` -> 0.025.
+
+    The one rule for the scenario key ``profiles.rail_inclination`` and ``geometry
+    --inclination``: one of :data:`RAIL_INCLINATIONS` (``'1:40'``, ``'1:20'`` or 0);
+    raises ValueError otherwise.
+    """
     text = str(value).replace(" ", "")
     if text in ("0", "0.0"):
         text = "0"
     if text not in RAIL_INCLINATIONS:
         raise ValueError(f"rail inclination {value!r} is not one of {', '.join(RAIL_INCLINATIONS)}")
-    return math.atan(RAIL_INCLINATIONS[text])
+    return RAIL_INCLINATIONS[text]
+
+
+def _inclination_to_rad(value) -> float:
+    return math.atan(rail_inclination_slope(value))
 
 
 def _inclination_to_text(angle: float) -> str:
@@ -227,7 +240,7 @@ class ProfileSettings:
             return
         for key, kind in (("wheel", "wheel"), ("rail", "rail")):
             try:
-                read_profile_points(getattr(self, key), kind)
+                read_profile_points(getattr(self, key), kind, role=f"profiles.{key}")
             except ValueError as exc:
                 fail(key, f"invalid profile: {exc}")
 
@@ -358,7 +371,16 @@ class IrregularitySettings:
 # --------------------------------------------------------------------------- run settings
 @dataclass(frozen=True)
 class InitialConditions:
-    """Initial state relative to the track-following frame (the rest starts at equilibrium)."""
+    """Initial state: the equilibrium at the start position, plus a disturbance."""
+
+    start: str = param(
+        "settled",
+        choices=("settled", "held"),
+        doc="settled: every position starts at its quasi-static equilibrium there (steady "
+        "curving in a curve) and the disturbance below is added to it; held: the lateral "
+        "positions and yaw angles are the disturbance itself, relative to the bogie's track "
+        "frame, only the vertical equilibrium is solved (the start before issue 9)",
+    )
 
     wheelset_lateral: tuple[float, ...] = param(
         [0.0, 0.0],
@@ -368,7 +390,8 @@ class InitialConditions:
         min=-10.0,
         max=10.0,
         length=2,
-        doc="lateral displacement of the leading and trailing wheelset (+ toward the right rail)",
+        doc="lateral displacement of the leading and trailing wheelset (+ toward the right "
+        "rail), added to the start (see start)",
     )
     wheelset_yaw: tuple[float, ...] = param(
         [0.0, 0.0],
@@ -413,6 +436,57 @@ class SolverSettings:
     atol: float = param(1e-6, positive=True, max=1e-2, unit="state units", doc="absolute tolerance")
     max_step: float | None = param(
         None, key="max_step_s", unit="s", positive=True, max=1.0, doc="largest step; null: free"
+    )
+
+
+@dataclass(frozen=True)
+class BudgetSettings:
+    """Limits on the work of one run (:class:`bogiesim.simulation.budget.Budget`): a run
+    that reaches one stops with status ``budget_exceeded``, the reason and where the
+    contact chattered, never a hang. null disables a limit."""
+
+    max_steps: int | None = param(
+        2_000_000, positive=True, max=1e9, doc="solver steps of the run in all"
+    )
+    max_wall_s: float | None = param(
+        3600.0, unit="s", positive=True, max=1e6, doc="wall-clock time of the run"
+    )
+    stall_steps: int | None = param(
+        20_000,
+        min=10,
+        max=1e8,
+        doc="stalled (a chattering contact): this many consecutive solver steps advance the "
+        "simulated time by less than stall_advance_ms",
+    )
+    stall_advance: float = param(
+        1.0,
+        key="stall_advance_ms",
+        unit="ms",
+        scale=1e-3,
+        positive=True,
+        max=1e4,
+        doc="simulated time that stall_steps consecutive steps must at least advance",
+    )
+
+
+@dataclass(frozen=True)
+class RigBudgetSettings(BudgetSettings):
+    """Limits on the work of one flange-rig case (the steady-state search, all its
+    integrations together, or one climb ramp): status ``budget_exceeded`` with the reason.
+    A steady state of the shipped profiles takes 1-3 thousand LSODA steps and ~1 s."""
+
+    max_steps: int | None = param(
+        200_000, positive=True, max=1e9, doc="solver steps of one case in all"
+    )
+    max_wall_s: float | None = param(
+        120.0, unit="s", positive=True, max=1e6, doc="wall-clock time of one case"
+    )
+    stall_steps: int | None = param(
+        5_000,
+        min=10,
+        max=1e8,
+        doc="stalled (a chattering contact): this many consecutive solver steps advance the "
+        "simulated time by less than stall_advance_ms",
     )
 
 
@@ -481,6 +555,7 @@ class RunSettings:
     )
     initial: InitialConditions = param(InitialConditions, doc="initial conditions")
     solver: SolverSettings = param(SolverSettings, doc="integrator settings")
+    budget: BudgetSettings = param(BudgetSettings, doc="limits on the work of the run")
 
     def _check(self, fail) -> None:
         if self.duration is not None and self.distance is not None:
@@ -546,6 +621,35 @@ class RunScenario(Scenario):
                 f"start_distance_m + distance_m = {self.run.start_distance + self.run.distance:g}"
                 f" m runs past the end of the track ({length:g} m)",
             )
+        samples, channels = self.output_estimate()
+        size = samples * channels * 8.0
+        if size > MAX_OUTPUT_BYTES:
+            fail(
+                "run.output_interval_s",
+                f"the result file would hold about {samples:.3g} samples x {channels} channels "
+                f"x 8 bytes = {_bytes_text(size)}, more than the limit of "
+                f"{_bytes_text(MAX_OUTPUT_BYTES)}: raise run.output_interval_s (now "
+                f"{self.run.output_interval:g} s) or shorten the run (run.duration_s or "
+                "run.distance_m)",
+            )
+
+    def output_estimate(self) -> tuple[float, int]:
+        """(samples, channels) of the result file this run would record, before anything is
+        built: the scenario's end time over the output interval, and the channels of the
+        standard layout for its wheel design (``standard_channels``; the run adds a few
+        more, about 12 %, so the estimate is a little low)."""
+        from bogiesim.simulation.results import standard_channels
+        from bogiesim.vehicle.bogie import N_WHEELSETS, WheelDesign, spin_parts
+
+        length = sum(s.length for s in self.track)
+        samples = math.floor(self.run.end_time(length) / self.run.output_interval) + 1.0
+        design = WheelDesign(self.vehicle.wheelset, self.vehicle.flange)
+        return samples, len(standard_channels(N_WHEELSETS, spin_parts(design)))
+
+
+def _bytes_text(n: float) -> str:
+    """A byte count in GB (10^9 bytes) or TB, for messages."""
+    return f"{n / 1e9:.3g} GB" if n < 1e12 else f"{n / 1e12:.3g} TB"
 
 
 @dataclass(frozen=True)
@@ -597,6 +701,9 @@ class RigSettings:
         max=5000.0,
         doc="mass moved laterally and vertically: half the wheelset of paper Table 2 (1500 kg); "
         "only the transients depend on it",
+    )
+    budget: RigBudgetSettings = param(
+        RigBudgetSettings, doc="limits on the work of one case (steady state or climb ramp)"
     )
 
 
@@ -663,8 +770,22 @@ SCENARIO_TYPES: dict[str, type[Scenario]] = {
 
 # --------------------------------------------------------------------------- loading
 def _read_with_extends(path: Path, seen: tuple[Path, ...] = ()) -> config.Located:
-    located = config.read_yaml_file(path, ScenarioError)
+    located = _require_content(config.read_yaml_file(path, ScenarioError))
     return _resolve_extends(located, seen + (path.resolve(),))
+
+
+def _require_content(located: config.Located) -> config.Located:
+    """Refuse an empty scenario (nothing, or only comments): it would silently run the
+    defaults."""
+    if located.data is None:
+        raise located.error(
+            "",
+            "the scenario is empty (no keys, only blank or comment lines); a scenario names "
+            "at least its type ('type: run' or 'type: flange_climb') and the sections it "
+            "changes from the defaults (see scenarios/README.md)",
+            ScenarioError,
+        )
+    return located
 
 
 def _resolve_extends(located: config.Located, seen: tuple[Path, ...]) -> config.Located:
@@ -732,7 +853,7 @@ def scenario_from_text(text: str, source: str | Path | None = None) -> Scenario:
     ``source`` names it in error messages and is the folder relative paths are taken from.
     """
     file = Path(source) if source is not None else None
-    located = config.read_yaml(text, file, ScenarioError)
+    located = _require_content(config.read_yaml(text, file, ScenarioError))
     located = _resolve_extends(located, ())
     return _from_located(located, file)
 
