@@ -19,10 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from bogiesim.cli import CommandError
-from bogiesim.contact.assembly import TrackAssembly, build_contact_geometry, parse_inclination
+from bogiesim.commands.geometry import track_assembly
+from bogiesim.contact.assembly import build_contact_geometry
 from bogiesim.contact.parameters import NORMAL_MODELS, contact_parameters
 from bogiesim.contact.strips import DEFAULT_DS0, DEFAULT_WFINE
 from bogiesim.contact.wheel import position_for_load, rigid_position, wheel_contact_at
+from bogiesim.scenario import RAIL_INCLINATIONS
 
 PATCH_COLUMNS = [
     "y_mm", "yaw_mrad", "side", "patch", "region", "normal_force_N", "long_force_N",
@@ -54,7 +56,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gauge-mm", type=float, default=1435.0, help="track gauge [mm] (1435)")
     p.add_argument("--gauge-depth-mm", type=float, default=14.0,
                    help="gauge-measuring depth below the rail top [mm] (14)")  # fmt: skip
-    p.add_argument("--inclination", default="1:40", help="rail inclination: 1:40, 1:20 or 0")
+    p.add_argument("--inclination", default="1:40",
+                   help=f"rail inclination: {', '.join(RAIL_INCLINATIONS)} (as the scenario key "
+                        "profiles.rail_inclination)")  # fmt: skip
     p.add_argument("--back-to-back-mm", type=float, default=1360.0,
                    help="wheel back-to-back distance [mm] (1360)")  # fmt: skip
     p.add_argument("--r0-mm", type=float, default=460.0, help="nominal rolling radius [mm] (460)")
@@ -113,11 +117,7 @@ def run(args: argparse.Namespace) -> int:
 
     _check_args(args)
     ys = parse_range(args.y_mm)
-    assembly = TrackAssembly(
-        gauge=args.gauge_mm * 1e-3, gauge_depth=args.gauge_depth_mm * 1e-3,
-        inclination=parse_inclination(args.inclination),
-        back_to_back=args.back_to_back_mm * 1e-3, r0=args.r0_mm * 1e-3,
-    )  # fmt: skip
+    assembly = track_assembly(args)
     geom = build_contact_geometry(args.wheel, args.rail, assembly)
     cpar = command_parameters(args.mu, args.normal)
     spin = args.speed / assembly.r0 if args.spin is None else args.spin

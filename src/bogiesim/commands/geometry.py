@@ -91,7 +91,7 @@ def conicity_text(amp: np.ndarray, con: np.ndarray, at: float = 3e-3) -> str:
     return f"{head} {con[k[0]]:.4f}"
 
 
-def _assembly(args: argparse.Namespace) -> TrackAssembly:
+def track_assembly(args: argparse.Namespace) -> TrackAssembly:
     """The track assembly of the flags (the inclination by the scenario's rule)."""
     try:
         inclination = rail_inclination_slope(args.inclination)
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.out / 'conicity.csv'}, {args.out / 'conicity.png'}")
         return 0
 
-    assembly = _assembly(args)
+    assembly = track_assembly(args)
     if not (0.0 < args.dy_mm <= 1.0 and 0.5 <= args.y_max_mm <= 20.0):
         raise CommandError("--dy-mm must be in (0, 1] and --y-max-mm in [0.5, 20]")
     wheel = load_profile(args.wheel, "wheel", role="--wheel")
