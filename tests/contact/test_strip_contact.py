@@ -167,6 +167,26 @@ def test_finite_at_random_poses_and_rates(geom, normal):
         assert np.all(frc[:, W.K_N] >= 0.0)
 
 
+@pytest.mark.parametrize("normal", STRIPS)
+def test_deep_overlap_of_a_yawed_flange_root_is_finite(geom, normal):
+    """A yawed wheel pressed 1-3 mm into the rail at the flange root (the start of the flange
+    rig's vertical root search at 50 mrad): the concave root turned by the yaw once made the
+    rolling-direction curvature A of some strips negative, their loads NaN, and the piece
+    loop never ended. Every strip keeps A > 0 (the floor of _strips_kernel.A_FLOOR) and the
+    forces stay finite and non-negative."""
+    from bogiesim.contact._strips_kernel import S_A
+    from bogiesim.contact.wheel import wheel_contact_at
+
+    cpar = contact_parameters(mu_tread=0.25, mu_flange=0.25, normal=normal)
+    for y in (5.5e-3, 6.0e-3, 6.5e-3, 7.0e-3):
+        for overlap in (1e-3, 3e-3):
+            z = _pressed(geom, "right", y, overlap, yaw=0.05)
+            wc = wheel_contact_at(geom, "right", y, z, 0.0, 0.05, cpar=cpar, spin=V / R0, speed=V)
+            assert np.all(wc.strips.rows[:, S_A] > 0.0), (y, overlap)
+            assert np.all(np.isfinite(wc.buf)) and np.all(np.isfinite(wc.out)), (y, overlap)
+            assert np.all(wc.out[:, W.K_N] >= 0.0) and wc.Q > 0.0
+
+
 def test_lifted_wheel_reports_the_tread_gap(geom):
     w = Wheel(geom)
     geo, frc = w(0.0, _pressed(geom, "right", 0.0, -2e-4))
@@ -222,3 +242,51 @@ def test_wheel_forces_are_continuous_across_the_flange_root(geom, yaw, Q):
     # continuous: the change over 0.1 um is at most a quarter of that over 1 um (a jump
     # would give the same change at every refinement)
     assert s[2] < 0.25 * s[1] and s[1] < 0.5 * s[0]
+
+
+def _local_conicity(grid, ys):
+    """Conicity seen by the strip model's longitudinal creepage, -r0 dξ/dy, per step of
+    ``ys``: the 1:40 cone on UIC60 1:40 carrying 67.7 kN, rolling at V / r0."""
+    from bogiesim.contact.wheel import position_for_load, rigid_position, wheel_contact_at
+
+    cone = build_contact_geometry("cone_1_40", "UIC60", TrackAssembly())
+    cpar = contact_parameters(mu_tread=0.4, mu_flange=0.4, normal="kik_piotrowski", **grid)
+    kw = {"cpar": cpar, "spin": V / R0, "speed": V}
+    xi = []
+    for y in ys:
+        roll = rigid_position(cone, y, 0.0)[1]
+        z = position_for_load(cone, "right", y, roll, 0.0, 67.7e3, **kw)
+        pieces = wheel_contact_at(cone, "right", y, z, roll, 0.0, **kw).pieces
+        xi.append(max(pieces, key=lambda p: p.normal_force).creep_long)
+    return -R0 * np.diff(xi) / np.diff(ys)
+
+
+#: the cone's conicity as the wheelset sees it, Δr/2y of the rigid geometry (the roll moves
+#: the contact points; tests/analysis/test_stability.py checks it on the geometry)
+CONE_CONICITY = 0.02564
+#: the patch (its load centroid) must follow the wheelset across the strips: y from -1.5
+#: to 1.5 mm in 0.1 mm steps covers two dynamics cells (1.5 mm) at 15 phases each
+CONE_YS = np.arange(-1.5e-3, 1.51e-3, 0.1e-3)
+
+
+def test_cone_conicity_on_the_validation_grid():
+    """Klingel's kinematics need the rolling-radius difference of the rigid geometry: on the
+    0.5 mm validation grid the strip model's creepage gives the cone's conicity within 1 %
+    at every 0.1 mm of lateral shift (measured 0.0256-0.0258: the patch centroid follows the
+    wheelset to 0.7 %)."""
+    local = _local_conicity({"strip_cell": 0.5e-3, "strip_fine": 0.15e-3}, CONE_YS)
+    assert np.all(np.abs(local / CONE_CONICITY - 1.0) < 0.01), local
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (issue 10): on the dynamics grid (1.5 mm tread cells) the load "
+    "centroid moves across the fixed strips at a rate that varies with the phase of the "
+    "patch on the grid; the local conicity is 0.0212-0.0340 (-17 % to +33 %), period 1.5 mm",
+)
+def test_cone_conicity_on_the_dynamics_grid():
+    """The same on the dynamics grid (``contact_parameters`` defaults): the kinematic
+    wavelength of a free wheelset on the cone (tests/analysis/test_stability.py) comes out
+    10 % longer than Klingel's at y = 0 with it. The tolerance is the validation grid's."""
+    local = _local_conicity({}, CONE_YS)
+    assert np.all(np.abs(local / CONE_CONICITY - 1.0) < 0.01), local

@@ -199,7 +199,11 @@ def _strip_row(wheel, rail, wr, s, h, ev, cr, sr, cy, sy, tab, out):
     p1 = t1x * epx + t1y * epy + t1z * epz
     c2 = t2x * ecx + t2y * ecy + t2z * ecz
     p2 = t2x * epx + t2y * epy + t2z * epz
-    A = 0.5 * (kc * c1 * c1 + kw * p1 * p1)
+    # a concave profile (kw < 0) turned by yaw lowers the curvature along the rolling
+    # direction; at a deep overlap of a yawed flange root it can reach 0, where a strip has
+    # no finite length. Floored at a tenth of the circumferential part (continuous; it
+    # binds only there, never on a strip without yaw)
+    A = 0.5 * max(kc * c1 * c1 + kw * p1 * p1, A_FLOOR * kc * c1 * c1)
     B = 0.5 * (kc * c2 * c2 + kw * p2 * p2 + kr)
     out[S_W] = h * wn
     out[S_A] = A
@@ -526,6 +530,10 @@ def _shape_factors(r, tab):
         tab.slo[i] + f * (tab.slo[i + 1] - tab.slo[i]),
     )
 
+
+#: floor of a strip's curvature along the rolling direction, as a fraction of the wheel's
+#: circumferential part (_strip_row)
+A_FLOOR = 0.1
 
 #: reach of a strip's apex into its neighbours' reference for a strip without lateral
 #: curvature (a conformal strip) [m]

@@ -599,7 +599,7 @@ def strip_wheel_contact(
     npc = 0
     j = 0
     while j < n:
-        if Qd[j] <= 0.0:
+        if not Qd[j] > 0.0:  # (a NaN load too: the run below would not advance)
             j += 1
             continue
         reg = st[j, 11]
