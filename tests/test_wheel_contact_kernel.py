@@ -51,22 +51,24 @@ E_STEEL, NU_STEEL, ALPHA = 210e9, 0.28, 10.0
 SCENARIOS = "scenarios/curve_R250_tks_independent.yaml"
 
 
-def curve_scenario(rail_condition: str = "dry"):
+def curve_scenario(rail_condition: str = "dry", normal: str = "hertz"):
     """TKS independent wheels (one spin body per wheel, no ring bearing torque), both
     wheelsets in the full R = 250 m curve (bogie centre at 85 m: 60 m of tangent and
-    transition behind, wheelsets at 83.7 and 86.3 m)."""
+    transition behind, wheelsets at 83.7 and 86.3 m), with the normal-contact model
+    ``normal`` (Hertz by default: the per-point oracle below is Hertz's)."""
     from pathlib import Path
 
     scenarios = Path(__file__).resolve().parents[1] / "scenarios"
     sc = scenario_from_text(
-        f"extends: {Path(SCENARIOS).name}\ncontact: {{rail_condition: {rail_condition}}}\n",
+        f"extends: {Path(SCENARIOS).name}\n"
+        f"contact: {{rail_condition: {rail_condition}, normal: {normal}}}\n",
         source=scenarios / "variant.yaml",
     )
     return dataclasses.replace(sc, run=dataclasses.replace(sc.run, start_distance=85.0))
 
 
-def curve_model(rail_condition: str = "dry"):
-    return build_model(curve_scenario(rail_condition))
+def curve_model(rail_condition: str = "dry", normal: str = "hertz"):
+    return build_model(curve_scenario(rail_condition, normal))
 
 
 def flanging_state(model):
@@ -143,18 +145,21 @@ MOST_LOADED_SEARCH = {
 }  # fmt: skip
 
 
-def test_rhs_records_sum_the_points_and_drive_the_spin_bodies():
+@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski"])
+def test_rhs_records_sum_the_points_and_drive_the_spin_bodies(normal):
     """The right-hand side's per-region records are the sums of the points' forces (the
     recorder's part; the points themselves are checked against the physics below), each
     wheel's spin body gets the points' axial moments, and the wheelset and bogie totals are
     the points' forces turned from the local track axes into the bogie frame (by the heading
-    difference x_i κ) with their yaw moment about the bogie centre."""
-    model = curve_model()
+    difference x_i κ) with their yaw moment about the bogie centre. The same assembly for
+    Hertz's points and for the strip model's pieces (rows of the same columns)."""
+    model = curve_model(normal=normal)
     y = flanging_state(model)
     ev = model.evaluate(0.0, y)
-    # the state is in the curve and the leading outer wheel is in flange contact
+    # the state is in the curve and the leading outer wheel is in flange contact (a
+    # precondition, not a tolerance: its flange carries 0.93 kN with kik_piotrowski's strips)
     assert ev.totals[K.G_KAPPA] == pytest.approx(1.0 / 250.0)
-    assert ev.contacts[0, 0, 1, K.C_N] > 1e3
+    assert ev.contacts[0, 0, 1, K.C_N] > 500.0
     buf = np.zeros((MAXPTS, NFIELDS))
     out = np.zeros((MAXPTS, W.NK))
     checked = 0
@@ -313,10 +318,12 @@ def test_point_forces_follow_the_documented_physics(rail_condition):
     assert regions == {0, 1}
 
 
-def test_pure_rolling_has_no_creep():
+@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski"])
+def test_pure_rolling_has_no_creep(normal):
     """A centred, unyawed wheelset on straight track whose spin rolls the point without slip
-    (Ω r = V) has zero creepage and creep force at that point: the kinematics are right."""
-    model = curve_model()
+    (Ω r = V) has zero creepage and creep force at that point: the kinematics are right
+    (for the strip model: at the piece's load centroid, whose rolling radius is F_R)."""
+    model = curve_model(normal=normal)
     buf = np.zeros((MAXPTS, NFIELDS))
     out = np.zeros((MAXPTS, W.NK))
     z, roll, ok = rigid_pose(
@@ -338,7 +345,12 @@ def test_pure_rolling_has_no_creep():
     # rigid pose (1e-6 rad) gives |eta| < 1e-8
     assert abs(out[k, W.K_XI]) < 1e-9
     assert abs(out[k, W.K_ETA]) < 1e-6
-    assert abs(out[k, W.K_FX]) < 1e-3 * out[k, W.K_N]
+    if normal == "hertz":
+        # a symmetric ellipse: no longitudinal force from the spin. Not so on the strip
+        # model's non-elliptic patch, whose strips creep by their own rolling radius and
+        # spin (1.1 % of mu N here; CONTACT's A-2.2 patch at y = 0 likewise needs a
+        # longitudinal creepage to cancel it, docs/contact_mechanics.md)
+        assert abs(out[k, W.K_FX]) < 1e-3 * out[k, W.K_N]
 
 
 def _contact_par(model):

@@ -27,13 +27,18 @@ from bogiesim.simulation.simulate import simulate
 from bogiesim.vehicle.parameters import load_vehicle
 
 
-def straight(wheel: str = "S1002", wheelset: str = "solid", creep: str = "fastsim"):
+def straight(
+    wheel: str = "S1002", wheelset: str = "solid", creep: str = "fastsim", normal: str = "hertz"
+):
+    """The bogie on tangent track. Hertz by default: the linear-stability figures below are
+    Hertz's (docs/stability.md); the strip model's dynamics grid biases the small-amplitude
+    conicity (tests/contact/test_strip_contact.py, the cone's conicity) and is not used here."""
     return scenario_from_text(
         f"""
 type: run
 vehicle: {{wheelset: {wheelset}, flange: fixed}}
 profiles: {{wheel: {wheel}}}
-contact: {{model: {creep}}}
+contact: {{model: {creep}, normal: {normal}}}
 track:
   - {{type: tangent, length_m: 1000}}
 """
@@ -145,11 +150,12 @@ def test_halving_the_step_leaves_the_hunting_eigenvalue():
     assert abs(half.eigenvalue.real - full.eigenvalue.real) < 0.01
 
 
-def test_equilibrium_is_centred_and_balanced():
+@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski"])
+def test_equilibrium_is_centred_and_balanced(normal):
     """The equilibrium of the symmetric bogie on straight track is centred (mirror
     symmetry: lateral positions, rolls and yaws zero to 1e-9 m, rad) with accelerations
     below 1e-4 m/s² (static_state's own criterion)."""
-    analysis = st.linearise(straight(), 50.0)
+    analysis = st.linearise(straight(normal=normal), 50.0)
     names = analysis.names
     for i in analysis.info.positions:
         if names[i].rsplit(".", 1)[1] in ("y", "roll", "yaw"):
