@@ -4,16 +4,18 @@
 
 - the per-wheel contact (``wheel_contact``: geometry, normal model, creep forces) at four
   poses of an S1002 wheel on UIC60 1:40 carrying about 65 kN (centred, tread, root, flange),
-  timed inside a jitted loop, for every normal model at its default grid;
+  timed inside a jitted loop, for every normal model at its default grid, the models'
+  repeats interleaved; min and median;
 - the right-hand side of ``scenarios/curve_R250.yaml`` at the state 60 m along the track
-  (reached by running with Hertz, as ``bench_dynamics``), the same state evaluated with each
-  normal model: repeats interleaved (hertz, kik_piotrowski, hertz, ...) so that the machine's
-  load hits both alike; min and median of the repeats, and the ratio to Hertz (the issue's
-  budget: the default at most 2x Hertz).
+  (reached by running with Hertz), the same state evaluated with a model built for each
+  normal model (its own Hunt-Crossley factor): repeats interleaved (hertz, kik_piotrowski,
+  hertz, ...) so that the machine's load hits both alike; min and median of the repeats,
+  and the ratios to Hertz (the issue's budget: the default at most 2x Hertz).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import statistics
 import time
 
@@ -45,7 +47,17 @@ def _loop(wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p, b
     return n
 
 
-def per_wheel(quick: bool) -> list[dict]:
+def _summary(times: dict[str, list[float]], label: str, unit: str = "us") -> list[dict]:
+    """min and median rows of interleaved repeats, per model."""
+    rows = []
+    for m, ts in times.items():
+        for stat, value in (("min", min(ts)), ("median", statistics.median(ts))):
+            rows.append({"name": f"{label}: {m} ({stat})", "value": value, "unit": unit,
+                         "goal": "", "met": None})  # fmt: skip
+    return rows
+
+
+def per_wheel(quick: bool) -> tuple[list[dict], dict]:
     geom = build_contact_geometry("S1002", "UIC60")
     wheel, rail, wr = geom.pair("right")
     tables, ktable = contact_tables(), kalker_table()
@@ -54,70 +66,79 @@ def per_wheel(quick: bool) -> list[dict]:
     out = np.zeros((fc.MAXPTS, W.NK))
     om = V / 0.46
     reps = 50 if quick else 2000
-    rows = []
+    repeats = 2 if quick else 5
+    models = [m for m in NORMAL_MODELS if not (quick and m == "elastic_strips")]
+    rows, meta = [], {}
     for pose, (y, yaw) in POSES.items():
         roll = rigid_position(geom, y, yaw)[1]
-        for name in NORMAL_MODELS:
-            if quick and name == "elastic_strips":
-                continue
+        args = {}
+        for name in models:
             cpar = contact_parameters(mu_tread=0.3, mu_flange=0.3, normal=name)
             z = position_for_load(geom, "right", y, roll, yaw, LOAD, cpar=cpar, spin=om, speed=V)
-            args = (wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p, buf, out)
-            _loop(*args, 1)
-            n = reps // 20 if name == "elastic_strips" else reps
-            best = np.inf
-            for _ in range(3):
+            args[name] = (wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p,
+                          buf, out)  # fmt: skip
+            _loop(*args[name], 1)
+        times = {m: [] for m in models}
+        for _ in range(repeats):
+            for name in models:  # interleaved: the machine's load hits every model alike
+                n = max(1, reps // 20) if name == "elastic_strips" else reps
                 t0 = time.perf_counter()
-                _loop(*args, n)
-                best = min(best, (time.perf_counter() - t0) / n * 1e6)
-            rows.append({"name": f"wheel {pose}: {name}", "value": best, "unit": "us",
-                         "goal": "", "met": None})  # fmt: skip
-    return rows
+                _loop(*args[name], n)
+                times[name].append((time.perf_counter() - t0) / n * 1e6)
+        rows += _summary(times, f"wheel {pose}")
+        meta[pose] = times
+    return rows, meta
+
+
+def _state_model(sc, normal: str):
+    """The bogie model of scenario ``sc`` with the normal-contact model ``normal``."""
+    from bogiesim.simulation.model import build_model
+
+    return build_model(
+        dataclasses.replace(sc, contact=dataclasses.replace(sc.contact, normal=normal))
+    )
 
 
 def rhs_models(quick: bool) -> tuple[list[dict], dict]:
     import bench_dynamics as bd
 
+    from bogiesim.simulation.model import initial_state
     from bogiesim.simulation.simulate import simulate
 
-    sc, model, y0 = bd._model("curve_R250.yaml")
-    t_end = (bd.RHS_DISTANCE_M - sc.run.start_distance) / model.speed
+    sc, _default, _y0 = bd._model("curve_R250.yaml")
+    models = {m: _state_model(sc, m) for m in NORMAL_MODELS}
+    hertz = models["hertz"]
+    t_end = (bd.RHS_DISTANCE_M - sc.run.start_distance) / hertz.speed
     if quick:
         t_end = 0.2  # a state near the start: the suite only has to run
     states = []
-    simulate(model, y0, t_end, on_sample=lambda ev: states.append(ev), **bd.SOLVER)
+    simulate(hertz, initial_state(hertz, sc.run.initial), t_end,
+             on_sample=lambda ev: states.append(ev), **bd.SOLVER)  # fmt: skip
     t, y = states[-1].t, states[-1].y
-    models = ["hertz", "kik_piotrowski"]
+    timed = ["hertz", "kik_piotrowski"]
     calls = 50 if quick else 1000
     repeats = 2 if quick else 7
-    times = {m: [] for m in models}
+    times = {m: [] for m in timed}
+    for m in models:
+        models[m].rhs(t, y)  # compiled, caches warm
     for _ in range(repeats):
-        for m in models:  # interleaved: hertz, kik_piotrowski, hertz, ...
-            model.cpar[fc.CP_NORMAL] = NORMAL_MODELS[m]
-            model.rhs(t, y)
+        for m in timed:  # interleaved: hertz, kik_piotrowski, hertz, ...
             t0 = time.perf_counter()
             for _ in range(calls):
-                model.rhs(t, y)
+                models[m].rhs(t, y)
             times[m].append((time.perf_counter() - t0) / calls * 1e6)
     # the slow accurate model once, a few calls
-    model.cpar[fc.CP_NORMAL] = NORMAL_MODELS["elastic_strips"]
-    model.rhs(t, y)
     n_es = 3 if quick else 30
     t0 = time.perf_counter()
     for _ in range(n_es):
-        model.rhs(t, y)
+        models["elastic_strips"].rhs(t, y)
     es = (time.perf_counter() - t0) / n_es * 1e6
-    model.cpar[fc.CP_NORMAL] = NORMAL_MODELS["hertz"]
-    rows = []
-    for m in models:
-        rows.append({"name": f"curve_R250 rhs: {m} (min)", "value": min(times[m]), "unit": "us",
-                     "goal": "", "met": None})  # fmt: skip
-        rows.append({"name": f"curve_R250 rhs: {m} (median)",
-                     "value": statistics.median(times[m]), "unit": "us", "goal": "",
-                     "met": None})  # fmt: skip
-    ratio = statistics.median(times["kik_piotrowski"]) / statistics.median(times["hertz"])
-    rows.append({"name": "curve_R250 rhs: kik_piotrowski / hertz (medians)", "value": ratio,
-                 "unit": "-", "goal": "<= 2", "met": bool(ratio <= 2.0)})  # fmt: skip
+    rows = _summary(times, "curve_R250 rhs")
+    for stat, f in (("min", min), ("median", statistics.median)):
+        ratio = f(times["kik_piotrowski"]) / f(times["hertz"])
+        rows.append({"name": f"curve_R250 rhs: kik_piotrowski / hertz ({stat}s)",
+                     "value": ratio, "unit": "-", "goal": "<= 2",
+                     "met": bool(ratio <= 2.0)})  # fmt: skip
     rows.append({"name": "curve_R250 rhs: elastic_strips", "value": es, "unit": "us",
                  "goal": "", "met": None})  # fmt: skip
     return rows, {"state_time_s": float(t), "repeats": repeats, "calls": calls,
@@ -125,11 +146,12 @@ def rhs_models(quick: bool) -> tuple[list[dict], dict]:
 
 
 def run(quick: bool = False) -> dict:
-    rows, meta = rhs_models(quick)
+    wheel_rows, wheel_meta = per_wheel(quick)
+    rhs_rows, meta = rhs_models(quick)
     return {
         "title": "normal-contact models: per wheel (65 kN) and per curve_R250 rhs call, one core",
-        "results": per_wheel(quick) + rows,
-        "meta": meta,
+        "results": wheel_rows + rhs_rows,
+        "meta": {**meta, "wheel_times_us": wheel_meta, "wheel_repeats": 2 if quick else 5},
     }
 
 
