@@ -34,8 +34,10 @@ TARGETS = ("fig4b", "fig6b", "climb", "curving")
 
 #: sweeps: (full, quick)
 FIG4B_YG_KN = (np.arange(10.0, 221.0, 10.0), np.array([40.0, 80.0, 120.0]))
+#: fig6b from 0: the PKS threshold (M_z > M_x2) lies between 0.1 and 0.2 mrad with the
+#: kik_piotrowski contact (docs/study.md), hence the points below 1 mrad
 FIG6B_PSI = (
-    np.array([0, 1, 2, 3, 4, 5, 6, 7.5, 10, 12.5, 15, 20, 25, 30, 40, 50]) * 1e-3,
+    np.array([0, 0.1, 0.2, 0.5, 1, 2, 3, 4, 5, 6, 7.5, 10, 12.5, 15, 20, 25, 30, 40, 50]) * 1e-3,
     np.array([10.0, 20.0, 40.0]) * 1e-3,
 )
 CLIMB_PSI = (
