@@ -13,9 +13,12 @@ from bogiesim.cli import main
 from bogiesim.commands.stability import BIFURCATION_COLUMNS, EIGEN_COLUMNS, parse_speeds
 from bogiesim.scenario import load_scenario
 
+#: Hertz: the critical speeds, conicity and bifurcation asserted below are Hertz's
+#: (docs/stability.md); the strip model's dynamics grid biases the small-amplitude conicity
 STRAIGHT = """\
 type: run
 vehicle: {{wheelset: {wheelset}, flange: {flange}}}
+contact: {{normal: hertz}}
 track:
   - {{type: tangent, length_m: 500}}
 """
