@@ -20,11 +20,12 @@ from bogiesim.vehicle.parameters import G_STANDARD, load_vehicle
 DESIGNS = [("solid", "fixed"), ("solid", "free"), ("independent", "fixed"), ("independent", "free")]
 
 
-def straight_model(wheelset="solid", flange="fixed", speed_kmh=60.0):
+def straight_model(wheelset="solid", flange="fixed", speed_kmh=60.0, normal="kik_piotrowski"):
     sc = scenario_from_text(
         f"""
 type: run
 vehicle: {{wheelset: {wheelset}, flange: {flange}}}
+contact: {{normal: {normal}}}
 track:
   - {{type: tangent, length_m: 100}}
 run: {{speed_kmh: {speed_kmh}}}
@@ -184,11 +185,18 @@ def test_flange_slip_direction_pks(K_W):
     assert delta == pytest.approx(d_ref, rel=0.03)
 
 
-def test_friction_power_is_creep_force_times_slip():
+#: Hertz: one point, the identity to rounding; the strip model: each strip's power with its
+#: own slip, summed, against the piece's force times the slip at its load centroid (the
+#: slip varies across a wide patch; measured 2e-4)
+POWER_RTOL = {"hertz": 1e-9, "kik_piotrowski": 1e-3}
+
+
+@pytest.mark.parametrize("normal", list(POWER_RTOL))
+def test_friction_power_is_creep_force_times_slip(normal):
     """P = -(F·v_slip + M_z ω_slip,n) at every contact, with the force of the rail on the
     wheel and the 3-D slip velocity in track axes (at rest in the moving frame the normal
     component of the slip vanishes: wheel and rail surfaces slide on each other)."""
-    model = straight_model("independent", "free")
+    model = straight_model("independent", "free", normal=normal)
     y = model.nominal_state()
     y[K.WS[0] + 1], y[K.WS[0] + 4] = -7e-3, -0.01  # left flange and right tread
     y[K.WS[1] + 1] = 3e-3  # one tread point per wheel (centred, S1002 touches in two)
@@ -204,7 +212,8 @@ def test_friction_power_is_creep_force_times_slip():
     expected = -(np.sum(force * slip, axis=1) + spin_power)
     # the recorded power is -V (Fx xi + Fy eta + Mz phi) in contact-plane axes: the same
     # number if (t1, t2, n) is orthonormal and the slip lies in the contact plane
-    np.testing.assert_allclose(c[active, K.C_POWER], expected[active], rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(c[active, K.C_POWER], expected[active], rtol=POWER_RTOL[normal],
+                               atol=1e-6)  # fmt: skip
     assert np.all(c[active, K.C_POWER] > 0.0)  # friction dissipates
     assert ev.totals[K.G_POWER] == pytest.approx(c[active, K.C_POWER].sum(), rel=1e-12)
 

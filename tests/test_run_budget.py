@@ -92,7 +92,9 @@ def test_the_issue_rail_has_no_steady_state_at_80_kN_and_says_why(tmp_path):
     rail.write_text("\n".join(lines) + "\n")
     sc = tmp_path / "sc.yaml"
     base = find_data_file("flange_climb.yaml", "scenarios")
-    sc.write_text(f"extends: {base}\nprofiles: {{rail: {rail}}}\n")
+    # Hertz: its multi-point contact jumps there (the strip contact of kik_piotrowski is
+    # continuous and finds a steady flange contact on this rail, docs/study.md)
+    sc.write_text(f"extends: {base}\nprofiles: {{rail: {rail}}}\ncontact: {{normal: hertz}}\n")
     r = fc.run_case(fc.CaseSpec("TKS", 125e3, 80e3, 0.015, 0.25, str(sc)))
     assert r.status == "no_steady_state"
     assert "switched" in r.message and "flange face" in r.message and "mm" in r.message

@@ -13,6 +13,8 @@ tread's spin is held during the ramp (the paper's kinematics, climb.tread_spin: 
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from bogiesim.analysis import analytic
@@ -22,8 +24,15 @@ from bogiesim.experiments import flange_contact as fc
 RAMP = 2e5  # [N/s]
 
 
+#: the numbers measured below are Hertz's (kik_piotrowski: docs/study.md, "Climb test")
+HERTZ = dataclasses.replace(
+    fc.default_scenario(),
+    contact=dataclasses.replace(fc.default_scenario().contact, normal="hertz"),
+)
+
+
 def limit(design: str, psi: float, mu: float) -> climb.ClimbResult:
-    rig = fc.build_rig(design=design, attack_angle=psi, mu=mu, ramp_rate=RAMP)
+    rig = fc.build_rig(HERTZ, design=design, attack_angle=psi, mu=mu, ramp_rate=RAMP)
     start = 0.8 * float(analytic.nadal_factor(rig.beta_max, mu))
     return climb.climb_test(rig, start_ratio=start, lift_stop=5e-3, max_ratio=3.0)
 

@@ -6,6 +6,7 @@ psi = 0.015 rad, mu = 0.25; S1002 on UIC60 1:40.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -18,21 +19,43 @@ from bogiesim.experiments import flange_contact as fc
 Q, Y_G, PSI, MU = 125e3, 50e3, 0.015, 0.25
 
 
-@pytest.fixture(scope="module")
-def cases():
-    """(rig, steady state, result) of the TKS and the PKS wheel at the paper's inputs."""
+def scenario(normal: str = "hertz"):
+    """The shipped rig scenario with the normal-contact model ``normal``. Hertz for the
+    numbers below (the Hertz point's contact angle, rigid slip and rolling limit); the
+    balances run on the default kik_piotrowski too."""
+    sc = fc.default_scenario()
+    return dataclasses.replace(sc, contact=dataclasses.replace(sc.contact, normal=normal))
+
+
+def _cases(normal: str):
     out = {}
     for design in fc.DESIGNS:
-        rig = fc.build_rig(design=design, wheel_load=Q, guiding_force=Y_G, attack_angle=PSI,
-                           mu=MU)  # fmt: skip
+        rig = fc.build_rig(scenario(normal), design=design, wheel_load=Q, guiding_force=Y_G,
+                           attack_angle=PSI, mu=MU)  # fmt: skip
         y = fc.steady_state(rig)
         out[design] = (rig, y, fc.flange_contact_case(rig, y))
     return out
 
 
+@pytest.fixture(scope="module")
+def cases():
+    """(rig, steady state, result) of the TKS and the PKS wheel at the paper's inputs, Hertz."""
+    return _cases("hertz")
+
+
+@pytest.fixture(scope="module")
+def cases_kp():
+    """The same with the default strip contact (kik_piotrowski)."""
+    return _cases("kik_piotrowski")
+
+
+BOTH = pytest.mark.parametrize("which", ["cases", "cases_kp"])
+
+
+@BOTH
 @pytest.mark.parametrize("design", fc.DESIGNS)
-def test_forces_balance_in_the_steady_state(cases, design):
-    rig, y, r = cases[design]
+def test_forces_balance_in_the_steady_state(request, which, design):
+    rig, y, r = request.getfixturevalue(which)[design]
     assert r.status == "flange"
     # the contact forces carry the applied loads: within the steady-state tolerance of the
     # solver (FORCE_TOL = 10 N, 1e-4 of Q)
@@ -45,11 +68,12 @@ def test_forces_balance_in_the_steady_state(cases, design):
     assert r.N_flange > 0.1 * Q and r.N_tread > 0.5 * Q
 
 
+@BOTH
 @pytest.mark.parametrize("design", fc.DESIGNS)
-def test_the_solved_state_is_where_the_time_integration_stays(cases, design):
+def test_the_solved_state_is_where_the_time_integration_stays(request, which, design):
     """The root polish gives the steady state of the equations of motion: integrating on
     from it for 50 ms (several of the rig's time constants) does not move it."""
-    rig, y, r = cases[design]
+    rig, y, r = request.getfixturevalue(which)[design]
     # tight solver tolerances: its error stays far below the 1e-7 m / 1e-4 rad/s asserted
     sol = solve_ivp(rig.rhs, (0.0, 0.05), y, method="LSODA", rtol=1e-8, atol=1e-12)
     end = sol.y[:, -1]
@@ -120,9 +144,12 @@ def test_kS_against_the_analytical_model(cases):
         assert r.k_S == pytest.approx(k_shared, rel=0.01)
 
 
-def test_kS_practically_equal_for_TKS_and_PKS(cases):
+@BOTH
+def test_kS_practically_equal_for_TKS_and_PKS(request, which):
     """The paper's conclusion (Section 4, Fig. 4): k_S of both wheels nearly the same.
-    Simulated: 6.561 and 6.542; 1 % is ten times that difference."""
+    Simulated: 6.561 and 6.542 (Hertz), 6.456 and 6.444 (kik_piotrowski); 1 % is ten times
+    that difference."""
+    cases = request.getfixturevalue(which)
     assert cases["PKS"][2].k_S == pytest.approx(cases["TKS"][2].k_S, rel=0.01)
 
 
@@ -146,8 +173,11 @@ def test_pks_flange_lags_rolling_and_dissipates_less(cases):
 def test_no_flange_contact_is_reported_not_faked():
     """At psi = 0 the flange root carries Y_G = 50 kN alone (contact angle ~0.5 rad): no
     flange quantities (NaN) and status tread_only, instead of a made-up k_S."""
-    rig = fc.build_rig(design="TKS", wheel_load=Q, guiding_force=Y_G, attack_angle=0.0, mu=MU)
+    rig = fc.build_rig(scenario("hertz"), design="TKS", wheel_load=Q, guiding_force=Y_G,
+                       attack_angle=0.0, mu=MU)  # fmt: skip
     r = fc.flange_contact_case(rig)
+    # (with kik_piotrowski the root arc's conformal patch reaches into the flange region at
+    # psi = 0: 16.5 kN there, docs/study.md; Y_G = 20 kN is tread_only for both)
     assert r.status == "tread_only"
     assert math.isnan(r.k_S) and r.N_flange == 0.0
     assert r.Y_sum == pytest.approx(Y_G, abs=fc.FORCE_TOL)

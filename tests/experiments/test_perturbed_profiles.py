@@ -71,7 +71,10 @@ class Profiles:
         if rail is not None:
             lines.append(f"  rail: {self._write(name + '_rail', self.rail_head, rail, extra)}")
         path = self.folder / f"{name}.yaml"
-        path.write_text("\n".join(lines if len(lines) > 2 else lines[:1]) + "\n")
+        # Hertz: the k_S figures and chatter statuses asserted below are its (multi-point
+        # contact with the root/face jump); the strip contact is not checked on this family
+        text = "\n".join(lines if len(lines) > 2 else lines[:1]) + "\n"
+        path.write_text(text + "contact: {normal: hertz}\n")
         return str(path)
 
     def issue_rail(self) -> np.ndarray:
