@@ -26,12 +26,13 @@ LIFT = 0.03
 
 
 def model_on(track_yaml: str, *, wheelset="solid", flange="fixed", speed_kmh=60.0, vehicle=None,
-             start_m=0.0):  # fmt: skip
+             start_m=0.0, normal="kik_piotrowski"):  # fmt: skip
     """A model of the scenario with this track (a YAML list of sections)."""
     sc = scenario_from_text(
         f"""
 type: run
 vehicle: {{wheelset: {wheelset}, flange: {flange}}}
+contact: {{normal: {normal}}}
 track:
 {track_yaml}
 run: {{speed_kmh: {speed_kmh}, start_distance_m: {start_m}}}

@@ -8,7 +8,8 @@ kernels' ``error_model="numpy"`` (plain Python raises ZeroDivisionError), and th
 ``prange`` batch kernel agrees with its serial reading. It covers every kernel the bogie and
 the rig call: the right-hand side with the contact search, Hertz, Kalker, FASTSIM, the creep
 dispatcher, the track and profile tables and the ring bearing (independent wheels with free
-rings, a flanging state, every rate nonzero), the rig, and the FASTSIM batch kernel.
+rings, a flanging state, every rate nonzero), the rig with the strip contact
+(kik_piotrowski: strips, strip-wise FASTSIM, pieces), and the FASTSIM batch kernel.
 Tolerance 1e-12 relative: the same arithmetic, libm and compiled code may differ in the
 last bits of exp/pow/atan.
 """
@@ -35,7 +36,7 @@ from model_probe import STRAIGHT, model_on, set_carbody_reference
 from bogiesim.contact import fastsim
 from bogiesim.experiments import flange_contact as fc
 data = json.loads(sys.stdin.read())
-model = model_on(STRAIGHT, wheelset="independent", flange="free")
+model = model_on(STRAIGHT, wheelset="independent", flange="free", normal="hertz")
 set_carbody_reference(model, data["reference"])
 ev = model.evaluate(0.0, np.array(data["y"]))
 rig = fc.build_rig(design="PKS", wheel_load=125e3, guiding_force=50e3, attack_angle=0.015,
@@ -48,7 +49,10 @@ print(json.dumps({{"dydt": ev.dydt.tolist(), "contacts": ev.contacts.tolist(),
 
 
 def test_plain_python_kernels_give_the_compiled_numbers():
-    model = model_on(STRAIGHT, wheelset="independent", flange="free")
+    # the bogie with Hertz (with kik_piotrowski the static solve from this flanging start
+    # does not converge: the bogie derails on the frozen track, not investigated); the rig
+    # below runs the default strip model, so its kernels are covered too
+    model = model_on(STRAIGHT, wheelset="independent", flange="free", normal="hertz")
     y = model.nominal_state()
     y[model.layout.position("wheelset1", "y")] = -7e-3  # left flange contact
     y[model.layout.position("wheelset1", "yaw")] = -0.01
