@@ -36,6 +36,7 @@ lateral displacement by 11 and the wheelsets' by 8.7 times the stored tolerance.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 from pathlib import Path
@@ -71,11 +72,12 @@ def test_shipped_scenario_reproduces_its_reference(reference, tmp_path):
     ref = dict(np.load(reference))
     meta = json.loads(str(ref.pop("meta")))
     scenario = load_scenario(ROOT / "scenarios" / meta["scenario"])
-    # The references were made with Hertz's normal contact (the only normal model of this
-    # tree). When a scenario key for the normal model arrives (``contact.normal``, with
-    # ``kik_piotrowski`` possibly the new default), set it to ``hertz`` here, e.g.
-    # scenario = dataclasses.replace(scenario, contact=dataclasses.replace(
-    #     scenario.contact, normal="hertz")), so that the references keep their model.
+    # The references were made with Hertz's normal contact (the only normal model of their
+    # trees); kik_piotrowski became the scenario default afterwards (issue 10), so the
+    # references keep their model
+    scenario = dataclasses.replace(
+        scenario, contact=dataclasses.replace(scenario.contact, normal="hertz")
+    )
     result = run_scenario(scenario, tmp_path / "run.h5")
     assert result.status == "completed", result.message
     new = tool.read_record(tmp_path / "run.h5")

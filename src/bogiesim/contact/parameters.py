@@ -27,9 +27,16 @@ from bogiesim.contact.fields import (
     CP_NU,
     CP_NX,
     CP_NY,
+    CP_STRIP_DS0,
+    CP_STRIP_NX,
+    CP_STRIP_WFINE,
     NCP,
+    NORMAL_ELASTIC_STRIPS,
+    NORMAL_HERTZ,
+    NORMAL_KIK_PIOTROWSKI,
 )
 from bogiesim.contact.hertz import effective_modulus
+from bogiesim.contact.strips import check_strip_grid
 
 #: steel wheel and rail (docs/architecture.md, "Default materials")
 E_STEEL = 210.0e9  # [Pa]
@@ -44,8 +51,33 @@ NU_STEEL = 0.28  # [-]
 #: factor is continuous at first contact (the force starts from zero with the penetration).
 CONTACT_DAMPING = 10.0
 
-#: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``)
-NORMAL_MODELS: dict[str, int] = {"hertz": 0}
+#: the same factor for the strip models [s/m]. Their contact is stiffer where it is
+#: conformal (the flange root and face: the patch grows quickly with the overlap, k >> 1.5 N/d),
+#: so alpha N is a smaller fraction of critical there. Measured on the TKS solid bogie in the
+#: R = 250 m curve at 70 km/h (tests/test_simulate.py's steady curve): with 10 s/m the leading
+#: outer wheel runs into a 55 Hz limit cycle in flange contact (lateral force 19-70 kN), with
+#: 30 s/m a residual 8 kN one, with 50 s/m it settles to the Hertz run's steady force (34.8 kN
+#: against 35.0 kN). The vertical bounce on the tread is then about critically damped.
+STRIP_DAMPING = 50.0
+
+#: strip grid of the strip models in the dynamics (bogie model, flange rig): 1.5 mm cells on
+#: the tread, 0.35 mm strips on the flange root and face, 10 FASTSIM elements along a strip,
+#: chosen by measurement for the speed budget (kik_piotrowski at most twice the Hertz path per
+#: right-hand-side call of curve_R250: benchmarks/bench_contact_strips.py); against the
+#: 4 times finer grid the normal force at a given pose is within 14 % (a narrow tread patch
+#: 4 mm wide), 5 % at the flange (tests/contact/test_strips.py). The contact command and the
+#: validation use bogiesim.contact.strips.DEFAULT_DS0 / DEFAULT_WFINE (0.5 / 0.15 mm).
+DYNAMICS_DS0 = 1.5e-3  # [m]
+DYNAMICS_WFINE = 0.35e-3  # [m]
+DYNAMICS_STRIP_NX = 10
+
+#: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``):
+#: Hertz at every gap minimum; the elastic strips; the local strip model (docs/contact_mechanics.md)
+NORMAL_MODELS: dict[str, int] = {
+    "hertz": NORMAL_HERTZ,
+    "elastic_strips": NORMAL_ELASTIC_STRIPS,
+    "kik_piotrowski": NORMAL_KIK_PIOTROWSKI,
+}
 
 
 def normal_model_id(name: str) -> int:
@@ -68,7 +100,10 @@ def contact_parameters(
     normal: str = "hertz",
     E: float = E_STEEL,
     nu: float = NU_STEEL,
-    damping: float = CONTACT_DAMPING,
+    damping: float | None = None,
+    strip_cell: float = DYNAMICS_DS0,
+    strip_fine: float = DYNAMICS_WFINE,
+    strip_nx: int = DYNAMICS_STRIP_NX,
 ) -> np.ndarray:
     """The contact-parameter vector ``cpar`` (float64[NCP], indices ``CP_*``).
 
@@ -84,8 +119,15 @@ def contact_parameters(
         Normal-contact model (:data:`NORMAL_MODELS`).
     E, nu : float
         Young's modulus [Pa] and Poisson's ratio [-] of wheel and rail (the same steel).
-    damping : float
-        Hunt-Crossley factor alpha [s/m], >= 0.
+    damping : float, optional
+        Hunt-Crossley factor alpha [s/m], >= 0; default :data:`CONTACT_DAMPING` for Hertz,
+        :data:`STRIP_DAMPING` for the strip models.
+    strip_cell, strip_fine : float
+        Strip grid of the strip models [m]: cell length in s (the strip width on the tread)
+        and the strip width on the steep flange root and face; default the dynamics grid
+        (:data:`DYNAMICS_DS0`, :data:`DYNAMICS_WFINE`).
+    strip_nx : int
+        FASTSIM elements along each strip of the strip models (1 to 1000).
 
     Raises ``ValueError`` naming the offending argument.
     """
@@ -95,8 +137,13 @@ def contact_parameters(
     for name, val in (("nx", nx), ("ny", ny)):
         if int(val) != val or not (1 <= val <= 1000):
             raise ValueError(f"{name} must be an integer in 1..1000, got {val!r}")
+    if damping is None:
+        damping = CONTACT_DAMPING if normal == "hertz" else STRIP_DAMPING
     if not (math.isfinite(damping) and damping >= 0.0):
         raise ValueError(f"damping must be a finite factor >= 0 [s/m], got {damping!r}")
+    check_strip_grid(strip_cell, strip_fine)
+    if int(strip_nx) != strip_nx or not (1 <= strip_nx <= 1000):
+        raise ValueError(f"strip_nx must be an integer in 1..1000, got {strip_nx!r}")
     cpar = np.zeros(NCP)
     cpar[CP_ESTAR] = effective_modulus(E, nu)
     cpar[CP_GMOD] = E / (2.0 * (1.0 + nu))
@@ -108,4 +155,7 @@ def contact_parameters(
     cpar[CP_NX] = nx
     cpar[CP_NY] = ny
     cpar[CP_NORMAL] = normal_model_id(normal)
+    cpar[CP_STRIP_DS0] = strip_cell
+    cpar[CP_STRIP_WFINE] = strip_fine
+    cpar[CP_STRIP_NX] = strip_nx
     return cpar

@@ -49,9 +49,9 @@ from bogiesim.contact.fields import (
     NCP,
     NFIELDS,
 )
-from bogiesim.contact.hertz import hertz_table
 from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import contact_parameters
+from bogiesim.contact.tables import contact_tables
 from bogiesim.experiments import _rig_kernel as RK
 from bogiesim.profiles import flange_face_angle
 from bogiesim.resources import find_data_file
@@ -266,7 +266,12 @@ def build_rig(
     # the bogie model's contact (Hunt-Crossley damping only damps the transients: there is
     # no approach rate in the steady state)
     par[RK.R_CONTACT : RK.R_CONTACT + NCP] = contact_parameters(
-        mu_tread=mu_t, mu_flange=mu_f, creep_model=cs.model, nx=cs.nx, ny=cs.ny
+        mu_tread=mu_t,
+        mu_flange=mu_f,
+        creep_model=cs.model,
+        nx=cs.nx,
+        ny=cs.ny,
+        normal=cs.normal,
     )
     par[RK.R_CY] = par[RK.R_CZ] = RIG_DAMPING
     beta_max = flange_face_angle(geometry.wheel.table, ps.s_split)
@@ -276,7 +281,7 @@ def build_rig(
         wheel=geometry.wheel.table,
         rail=geometry.rail.table,
         wr=np.ascontiguousarray(geometry.wr_right, dtype=float),
-        htable=hertz_table(),
+        htable=contact_tables(),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=float),
         r0=ps.r0,

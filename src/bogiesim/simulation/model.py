@@ -26,9 +26,9 @@ from bogiesim.contact.assembly import build_contact_geometry
 from bogiesim.contact.conditions import RailCondition, load_rail_condition
 from bogiesim.contact.creep import model_parameters
 from bogiesim.contact.fields import MAXPTS, NCP, NFIELDS, WR_R0
-from bogiesim.contact.hertz import hertz_table
 from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import contact_parameters
+from bogiesim.contact.tables import contact_tables
 from bogiesim.profiles import Profile, ProfileTable
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.track import Track, TrackTable
@@ -227,6 +227,7 @@ def _parameter_vector(
     creep_model: str,
     nx: int,
     ny: int,
+    normal: str = "hertz",
 ) -> np.ndarray:
     """The kernel's parameter vector ``par`` (indices ``P_*`` of the kernel module)."""
     p = np.zeros(K.NPAR)
@@ -234,7 +235,7 @@ def _parameter_vector(
     p[K.P_G] = G_STANDARD
     p[K.P_S0] = start_distance
     p[K.P_CONTACT : K.P_CONTACT + NCP] = contact_parameters(
-        mu_tread=mu[0], mu_flange=mu[1], creep_model=creep_model, nx=nx, ny=ny
+        mu_tread=mu[0], mu_flange=mu[1], creep_model=creep_model, nx=nx, ny=ny, normal=normal
     )
     return p
 
@@ -285,6 +286,7 @@ def build_model(
         ny=cs.ny,
         design_settings=vs,
         rail_condition=condition,
+        normal=cs.normal,
     )
 
 
@@ -305,11 +307,13 @@ def assemble(
     ny: int,
     design_settings,
     rail_condition: RailCondition | None = None,
+    normal: str = "hertz",
 ) -> Model:
     """Assemble a :class:`Model` from its parts (what :func:`build_model` and tests use).
 
     ``design_settings`` is the scenario's ``vehicle`` section (flange ring inertia and
-    bearing)."""
+    bearing); ``normal`` the normal-contact model
+    (``bogiesim.contact.parameters.NORMAL_MODELS``)."""
     if not (speed > 0.0 and math.isfinite(speed)):
         raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
     for name, val in zip(("mu_tread", "mu_flange"), mu, strict=True):
@@ -332,13 +336,13 @@ def assemble(
         track=track,
         speed=speed,
         start_distance=start_distance,
-        par=_parameter_vector(speed, start_distance, mu, creep_model, nx, ny),
+        par=_parameter_vector(speed, start_distance, mu, creep_model, nx, ny, normal),
         arrays=arrays,
         track_table=track.table(margin=margin),
         wheel=wheel,
         rail=rail,
         wr=np.ascontiguousarray(wr, dtype=np.float64),
-        htable=hertz_table(),
+        htable=contact_tables(),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=np.float64),
         rail_condition=rail_condition,
