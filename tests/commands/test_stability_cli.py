@@ -147,3 +147,19 @@ def test_curved_track_and_missing_file_refused(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "missing.yaml" in err and "\n" not in err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("option,expected", [([], "hertz"), (["--normal", "scenario"],
+                                             "kik_piotrowski")])  # fmt: skip
+def test_normal_contact_of_the_analysis(tmp_path, option, expected):
+    """Hertz unless asked otherwise (the strip models' dynamics grid biases the conicity at
+    small amplitude, docs/stability.md); ``--normal scenario`` keeps the scenario's model;
+    summary.json says which was used."""
+    sc = tmp_path / "straight_kp.yaml"
+    sc.write_text(
+        STRAIGHT.format(wheelset="solid", flange="fixed").replace("hertz", "kik_piotrowski")
+    )
+    out = tmp_path / "out"
+    args = ["--speeds", "10:10:1", "--out", str(out), "--linearisation", "tangent"]
+    assert main(["stability", str(sc), *args, "--no-nonlinear", "--quiet", *option]) == 0
+    assert json.loads((out / "summary.json").read_text())["normal_contact"] == expected

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -52,6 +53,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="coarse ramp: 6 m/s steps, 1.5 s segments, 2 m/s bracket")  # fmt: skip
     p.add_argument("--workers", type=int, default=None,
                    help="parallel processes (default: all local cores)")  # fmt: skip
+    p.add_argument("--normal", choices=("hertz", "scenario", "kik_piotrowski", "elastic_strips"),
+                   default="hertz",
+                   help="normal-contact model of the analysis (hertz: the strip models' "
+                   "dynamics grid biases the small-amplitude conicity, docs/stability.md; "
+                   "scenario: the scenario's contact.normal)")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -182,6 +188,7 @@ def summary(scenario, design: str, sweeps: list, bifurcation, settings, amplitud
     out = {
         "scenario": str(scenario.source) if scenario.source else scenario.name,
         "design": design,
+        "normal_contact": scenario.contact.normal,
         "speeds_m_s": [float(v) for v in sweeps[0].speeds],
         "linearisation": sweeps[0].linearisation,
         "linear_critical_speed_m_s": first["linear_critical_speed_m_s"],
@@ -247,6 +254,10 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise CommandError(f"--workers {args.workers}: must be at least 1")
     scenario = load_scenario(args.scenario)
+    if args.normal != "scenario":
+        scenario = dataclasses.replace(
+            scenario, contact=dataclasses.replace(scenario.contact, normal=args.normal)
+        )
     try:
         st.check_straight(scenario)
     except st.StabilityError as exc:
@@ -355,7 +366,7 @@ def _report(s: dict, out: Path) -> None:
     def fmt(v, unit, f=".2f"):
         return "none" if v is None else f"{v:{f}} {unit}"
 
-    print(f"{s['scenario']} ({s['design']})")
+    print(f"{s['scenario']} ({s['design']}, normal contact {s['normal_contact']})")
     for name, b in s["linearisations"].items():
         extra = (
             f", equivalent conicity {b['equivalent_conicity']:.4f}"
