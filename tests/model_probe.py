@@ -117,11 +117,11 @@ def wheel(ev, iw: int, side: str, quantity: str) -> float:
 
 
 def wheelset_value(ev, iw: int, quantity: str) -> float:
-    """angle_of_attack [rad], guiding_force [N], lateral_displacement [m], long_force [N],
+    """angle_of_attack [rad], track_shift_force [N], lateral_displacement [m], long_force [N],
     yaw_moment [N m] (contact forces on that wheelset) of one evaluation."""
     col = {
         "angle_of_attack": K.S_AOA,
-        "guiding_force": K.S_H,
+        "track_shift_force": K.S_H,
         "lateral_displacement": K.S_YREL,
         "long_force": K.S_FX,
         "yaw_moment": K.S_MZ,

@@ -105,8 +105,12 @@ def test_roll_moment_balance_of_the_wheel_loads(steady):
     # the neglected arms of the lateral contact forces: 5 mm × Σ|F_y| (300 N m, 1 % of M_Q)
     assert abs(balance) < 0.005 * sum_fy
     # each term matters at that resolution (the issue: a reversed car-body load transfer
-    # passed the steady-curve tests)
-    for name in ("bogie", "carbody", "secondary", "gyroscopic"):
+    # passed the steady-curve tests). Not the secondary's: on main after the merge of issue 9
+    # (static equilibrium and car-body reference rework) its term is 149 N m here (measured
+    # 2026-12-15, the same with a held or a settled start), half the balance's resolution;
+    # it stays in the balance, and its elements are checked against Hooke's law in
+    # test_suspension_forces.py
+    for name in ("bogie", "carbody", "gyroscopic"):
         assert abs(ext[name]) > 0.005 * sum_fy, name
 
 

@@ -15,13 +15,13 @@ Three oracles on short runs (0.3 s, the leading wheelset reaches its flange cont
 3. **Mirror.** The mirrored scenario (``direction: left``) mirrors every channel: left and
    right swap, lateral quantities (y, roll, yaw and their forces, the lateral creepage and
    force in the contact plane, the spin creepage and moment, which are pseudo-scalars)
-   change sign. The right-hand side is mirror-symmetric to round-off (test_dynamics), but
-   where the leading outer flange first strikes (0.04 s, a near-discontinuity of the
-   contact) the two runs' solvers take different steps and differ by up to 7 % for a
-   sample; after 0.1 s they agree within 3e-4 of each channel's largest value (measured),
-   the size of the solver's rtol of 1e-4: the test asks for 1e-3 from 0.1 s on. A
-   left/right swap or a wrong sign in the recorder is an O(1) error (the two wheels'
-   values differ by 30 % or more in this curve).
+   change sign. The right-hand side is mirror-symmetric to round-off (test_dynamics), and
+   so are the settled start states (1e-10 m apart), but the two runs' adaptive steps
+   differ by round-off and the flange contact amplifies it: at rtol 1e-4 the channels
+   differ by up to 2e-3 of their largest value (measured on the merged main, 2026-12-15),
+   at the rtol of 1e-6 used here by at most 5.2e-5 over the whole run (measured): the
+   test asks for 2e-4. A left/right swap or a wrong sign in the recorder is an O(1) error
+   (the two wheels' values differ by 30 % or more in this curve).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ run:
   start_distance_m: 10
   duration_s: {DURATION}
   output_interval_s: {DT}
-  solver: {{method: RK45, rtol: 1.0e-4, atol: 1.0e-6}}
+  solver: {{method: RK45, rtol: 1.0e-6, atol: 1.0e-8}}
 """
     )
 
@@ -73,7 +73,7 @@ def runs(tmp_path_factory):
         model = build_model(sc)
         evs = []
         simulate(model, initial_state(model, sc.run.initial), DURATION, output_interval=DT,
-                 on_sample=evs.append, method="RK45", rtol=1e-4, atol=1e-6)  # fmt: skip
+                 on_sample=evs.append, method="RK45", rtol=1e-6, atol=1e-8)  # fmt: skip
         out[direction] = (load_results(path), model, evs)
     return out
 
@@ -110,7 +110,7 @@ def expected_channels(model, evs) -> dict[str, np.ndarray]:
             out[f"bodies/{ws}/{dof}"] = values
         out[f"bodies/{ws}/pitch"] = 0.0 * pose["x"]  # the wheelset's pitch is its spin
         out[f"spin/{ws}/axle"] = col(lambda ev, iw=iw: ev.y[lay.spin(iw, "axle")])
-        for q in ("angle_of_attack", "guiding_force", "lateral_displacement"):
+        for q in ("angle_of_attack", "track_shift_force", "lateral_displacement"):
             out[f"criteria/{ws}/{q}"] = col(lambda ev, iw=iw, q=q: wheelset_value(ev, iw, q))
         for js, side in enumerate(SIDES):
             arm = -d if side == "left" else d  # 1, 2: the left, right boxes of wheelset 1
@@ -163,10 +163,10 @@ def test_channels_are_the_kernels_values(runs):
 
 def test_outer_wheel_is_on_the_left_in_a_right_curve(runs):
     """Right curve: the left wheel's contact lies left of the track centre (y < 0); once the
-    bogie has taken its curving position (after 0.1 s; at t = 0 the wheelsets are centred
-    and the car body's load has not yet reached the rails laterally) the left (outer) wheel
-    carries the higher Q on both wheelsets and the leading outer wheel runs on its flange,
-    from 0.15 s with the higher Y/Q; the guiding force (wheelset on track, +y) is Y_right - Y_left,
+    bogie has taken its curving position (after 0.1 s; the run starts from the static
+    equilibrium, without the creep forces of curving) the left (outer) wheel carries the
+    higher Q on both wheelsets and the leading outer wheel runs on its flange, from 0.15 s
+    with the higher Y/Q; the track-shift force (wheelset on track, +y) is Y_right - Y_left,
     toward the outside."""
     res = runs["right"][0]
     late = res.time >= 0.1
@@ -176,18 +176,18 @@ def test_outer_wheel_is_on_the_left_in_a_right_curve(runs):
         Q = res[f"criteria/{ws}/left/Q"][late], res[f"criteria/{ws}/right/Q"][late]
         assert np.all(Q[0] > Q[1] + 0.1 * res[f"criteria/{ws}/right/Q"][0])  # by > 7 kN
         H = res[f"criteria/{ws}/right/Y"] - res[f"criteria/{ws}/left/Y"]
-        np.testing.assert_allclose(res[f"criteria/{ws}/guiding_force"], H, rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(res[f"criteria/{ws}/track_shift_force"], H, rtol=1e-9, atol=1e-6)
     assert np.all(res["contacts/wheelset1/left/flange/normal_force"][late] > 5e3)
     assert np.all(res["contacts/wheelset1/right/flange/normal_force"] == 0.0)
     steady = res.time >= 0.15  # Y/Q of the outer wheel passes the inner's at ~0.11 s
     yq = res["criteria/wheelset1/left/Y_Q"][steady], res["criteria/wheelset1/right/Y_Q"][steady]
     assert np.all(yq[0] > yq[1])
-    assert np.all(res["criteria/wheelset1/guiding_force"][late] < 0.0)  # pushed outward
+    assert np.all(res["criteria/wheelset1/track_shift_force"][late] < 0.0)  # pushed outward
 
 
 #: contact and wheelset quantities that change sign in the mirror image
 FLIP = {"lat_force", "spin_moment", "creep_lat", "creep_spin", "track_y", "angle_of_attack",
-        "guiding_force", "lateral_displacement", "curvature", "cant"}  # fmt: skip
+        "track_shift_force", "lateral_displacement", "curvature", "cant"}  # fmt: skip
 SAME = {"normal_force", "long_force", "creep_long", "a", "b", "penetration", "wheel_y", "rail_y",
         "contact_angle", "friction_power", "lead", "rolling_radius", "tgamma", "Y", "Q", "Y_Q",
         "nadal_limit", "wheel_lift", "running_resistance"}  # fmt: skip
@@ -221,12 +221,11 @@ def test_left_curve_mirrors_every_channel(runs):
     right, left = runs["right"][0], runs["left"][0]
     assert sorted(right.channels) == sorted(left.channels)
     np.testing.assert_array_equal(right.time, left.time)
-    late = right.time >= 0.1  # after the flange's first impact (module docstring)
     for name in right.channels:
         other, sign = mirror_of(name)
-        a, b = np.asarray(right[name])[late], sign * np.asarray(left[other])[late]
+        a, b = np.asarray(right[name]), sign * np.asarray(left[other])
         scale = max(float(np.abs(a).max()), 1e-300)
-        assert np.abs(a - b).max() <= 1e-3 * scale, name
+        assert np.abs(a - b).max() <= 2e-4 * scale, name  # the solvers' paths (docstring)
     # the mirror is not trivial: the lateral channels do change sign
     assert right["criteria/wheelset1/angle_of_attack"][-1] < -2e-3
     assert left["criteria/wheelset1/angle_of_attack"][-1] > 2e-3

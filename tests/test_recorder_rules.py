@@ -107,6 +107,6 @@ def test_static_state_names_the_wheelset_that_cannot_touch(ws):
     model = model_on(STRAIGHT)
     y = model.nominal_state()
     y[model.layout.position(ws, "y")] = 0.1
-    with pytest.raises(RuntimeError, match=f"^{ws}: no rigid contact position at lateral "
-                       "displacement 100 mm"):  # fmt: skip
+    with pytest.raises(RuntimeError, match=f": {ws} has no rigid contact position at 100 mm "
+                       "lateral"):  # fmt: skip
         static_state(model, y)

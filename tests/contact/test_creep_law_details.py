@@ -72,5 +72,7 @@ def test_fastsim_blended_flexibilities(creep):
     f = min(1.0, rho / 3)
     want = [(1 - f) * lk + f * common for lk in L]
     got = flexibilities(xi, eta, phi, A, B, N, MU, G, C11, C22, C23, BLENDED)
-    assert got == pytest.approx(want, rel=1e-12)  # the same rule, another order
+    # the same rule, another order: round-off. abs=0: the flexibilities are ~4e-14 m/Pa, far
+    # below approx's default absolute tolerance of 1e-12, which would accept any value
+    assert got == pytest.approx(want, rel=1e-12, abs=0.0)
     assert 0.0 < f  # the blend is active

@@ -306,6 +306,34 @@ def _pct(x: float) -> str:
     return "–" if math.isnan(x) else f"{100 * x:.0f} %"
 
 
+def group_table(outcomes: list[Outcome], groups: dict[str, list[str]]) -> list[str]:
+    """The score of each module group of the config (the issue's goal is per group), pooled
+    over its modules in the report, with its 95 % interval."""
+    by_key = {o.module: o for o in outcomes}
+    rows = []
+    for name, keys in groups.items():
+        members = [by_key[k] for k in keys if k in by_key]
+        if not members:
+            continue
+        k = sum(o.killed for o in members)
+        n = sum(o.scored for o in members)
+        lo, hi = wilson(k, n)
+        score = k / n if n else math.nan
+        rows.append(
+            f"| {name} | {', '.join(f'`{o.module}`' for o in members)} | {k} | {n - k} | "
+            f"{sum(len(o.equivalent) for o in members)} | {_pct(score)} | "
+            f"{_pct(lo)} – {_pct(hi)} |"
+        )
+    if not rows:
+        return []
+    return [
+        "| group | modules | killed | survived | equivalent | score | 95 % interval |",
+        "|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+    ]
+
+
 def report(outcomes: list[Outcome], meta: dict) -> str:
     lines = [
         f"# Mutation testing, {meta['date']}",
@@ -342,9 +370,9 @@ def report(outcomes: list[Outcome], meta: dict) -> str:
         f" | {sum(o.incompetent for o in outcomes)} | **{_pct(pooled)}** | "
         f"{_pct(lo)} – {_pct(hi)} |",
         "",
-        "## Surviving mutants",
-        "",
     ]
+    lines += group_table(outcomes, meta.get("groups", {}))
+    lines += ["## Surviving mutants", ""]
     for o in outcomes:
         for diff, key in o.survivors:
             lines += [f"### `{o.module}`: `{key}`", "", "```diff", diff.strip(), "```", ""]
@@ -456,6 +484,7 @@ def main(argv: list[str] | None = None) -> int:
             "include": run["operators"],
             "seed": meta["seed"],
             "timeout": float(run["timeout_s"]),
+            "groups": cfg.get("groups", {}),
         },
     )
     out.parent.mkdir(parents=True, exist_ok=True)
