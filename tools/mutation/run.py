@@ -191,7 +191,8 @@ def retest_survivors(args, modules, run, tree, base_cache, meta_file, out) -> in
         + "".join(f'counts."{k}" = [{a}, {b}]\n' for k, (a, b) in meta["counts"].items()),
         encoding="utf-8",
     )
-    return main(["--report-only", "--workdir", str(tree.parent), "--out", str(out)])
+    report_argv = ["--report-only", "--workdir", str(tree.parent), "--out", str(out)]
+    return main(report_argv, command=" ".join(sys.argv[1:]))  # the report names this command
 
 
 def cap_sample(db: WorkDB, planned: int, sample: int) -> tuple[int, int]:
@@ -388,7 +389,7 @@ def report(outcomes: list[Outcome], meta: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, command: str | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", type=Path, default=HERE / "config.toml")
     ap.add_argument("--ref", help="git commit to test (default: the working tree)")
@@ -480,7 +481,8 @@ def main(argv: list[str] | None = None) -> int:
             "date": today,
             "tree": meta["tree"],
             "cr_version": version("cosmic-ray"),
-            "command": "nice -n 19 python tools/mutation/run.py " + " ".join(argv or sys.argv[1:]),
+            "command": "nice -n 19 python tools/mutation/run.py "
+            + (command if command is not None else " ".join(argv or sys.argv[1:])),
             "include": run["operators"],
             "seed": meta["seed"],
             "timeout": float(run["timeout_s"]),
