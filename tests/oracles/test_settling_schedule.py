@@ -17,7 +17,6 @@ import numpy as np
 from scipy import integrate
 
 from bogiesim.scenario import scenario_from_text
-from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation import model as model_module
 from bogiesim.simulation.model import SETTLE_CHUNK, build_model, initial_state, quasi_static_state
 
@@ -35,7 +34,14 @@ run: {speed_kmh: 70}
     )
 
 
-def settle_recorded(monkeypatch, state):
+def positions_count(model) -> int:
+    """The number of positions in the state (each position's rate is that far behind it),
+    from the public layout."""
+    lay = model.layout
+    return lay.velocity("frame", "y") - lay.position("frame", "y")
+
+
+def settle_recorded(monkeypatch, model, state):
     """``state()`` with the direct solve and the first two polishes failing: (its result,
     the pseudo-time of each polish, the largest rate of a held position at each polish, None
     where no position is held)."""
@@ -50,15 +56,16 @@ def settle_recorded(monkeypatch, state):
     newton_solve = model_module._newton_solve
     tried_at, held_rates = [], []
 
-    def failing_first(model, y_start, u, t):
+    def failing_first(model_, y_start, u, t):
         tried_at.append(solvers[-1].t if solvers else None)  # None: the direct solve
         if solvers:
             run = solvers[-1]
-            held = np.flatnonzero(run.y[: K.NQ] == run.y_start[: K.NQ])
-            held_rates.append(float(np.abs(run.y[K.NQ + held]).max()) if held.size else None)
+            nq = positions_count(model)
+            held = np.flatnonzero(run.y[:nq] == run.y_start[:nq])
+            held_rates.append(float(np.abs(run.y[nq + held]).max()) if held.size else None)
         if len(tried_at) <= 3:
             raise model_module._NotConverged(np.array([2.0]), ["mock"])
-        return newton_solve(model, y_start, u, t)
+        return newton_solve(model_, y_start, u, t)
 
     with monkeypatch.context() as m:
         m.setattr(model_module.integrate, "RK45", RecordedRK45)
@@ -70,7 +77,7 @@ def settle_recorded(monkeypatch, state):
 def test_polish_is_tried_once_per_chunk_of_settling(monkeypatch):
     model = build_model(curve_scenario())
     y_direct = quasi_static_state(model)
-    y, tried_at, _ = settle_recorded(monkeypatch, lambda: quasi_static_state(model))
+    y, tried_at, _ = settle_recorded(monkeypatch, model, lambda: quasi_static_state(model))
     assert tried_at[0] is None and len(tried_at) == 4
     polish = np.array(tried_at[1:])
     # each polish comes at the first step at or past its chunk boundary; RK45's steps here
@@ -80,7 +87,8 @@ def test_polish_is_tried_once_per_chunk_of_settling(monkeypatch):
     assert np.all(polish < boundaries + 0.01), polish
     # the unique equilibrium, as the direct solve finds it (both converged to 1e-4 of the
     # accepted residual; test_equilibrium's settling test measures 1 um)
-    np.testing.assert_allclose(y[: K.NQ], y_direct[: K.NQ], atol=1e-6)
+    nq = positions_count(model)
+    np.testing.assert_allclose(y[:nq], y_direct[:nq], atol=1e-6)
 
 
 def test_held_positions_stay_held_while_settling(monkeypatch):
@@ -92,10 +100,13 @@ def test_held_positions_stay_held_while_settling(monkeypatch):
     model = build_model(sc)
     y_direct = initial_state(model, sc.run.initial, start="held")
     y, tried_at, held_rates = settle_recorded(
-        monkeypatch, lambda: initial_state(model, sc.run.initial, start="held")
+        monkeypatch, model, lambda: initial_state(model, sc.run.initial, start="held")
     )
     assert len(tried_at) == 4 and held_rates == [0.0, 0.0, 0.0]
     # the lateral positions and yaws are the scenario's (centred) in both
-    held = [1, 5, K.WS[0] + 1, K.WS[0] + 4, K.WS[1] + 1, K.WS[1] + 4]
+    lay = model.layout
+    held = [lay.position(body, dof) for body in ("frame", "wheelset1", "wheelset2")
+            for dof in ("y", "yaw")]  # fmt: skip
     assert np.all(y[held] == 0.0)
-    np.testing.assert_allclose(y[: K.NQ], y_direct[: K.NQ], atol=1e-6)  # as above
+    nq = positions_count(model)
+    np.testing.assert_allclose(y[:nq], y_direct[:nq], atol=1e-6)  # as above
