@@ -11,7 +11,8 @@ the full vehicle.
   reached by running from the scenario's start) and the real-time factor of the whole
   scenario (RK45, rtol 1e-4, atol 1e-6, the result sampled every 5 ms as ``run`` does);
 - the **full vehicle** (``scenarios/vehicle_curve_R250.yaml``) with this tree: µs per call
-  (the car body's centre 60 m along the track) and its real-time factor.
+  (the car body's centre 60 m along the track) and its real-time factor, with the default
+  normal contact (the single bogie's figures are Hertz's in both trees).
 
 The right-hand side is timed at one state for both trees (saved by the first measurement):
 its cost depends on the contact configuration (a second point in a wheel's contact costs a
@@ -33,21 +34,25 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-#: i11-vehicle with main merged and the regression references, before the data-driven model
-BASELINE_COMMIT = "02b273a049d84546645010e90f50a829e55389b8"
+#: main just before issue 11's merge (ad7ea8d): the model before it became bodies and
+#: elements as data, with everything else of issue 11's merge base (the bounded step loop of
+#: issue 16 included, so that the whole-run figures compare issue 11's change alone)
+BASELINE_COMMIT = "adb358efc4092d442e6d8468c5b6fb6cf3c17426"
 SINGLE = ROOT / "scenarios" / "curve_R250.yaml"
 VEHICLE = ROOT / "scenarios" / "vehicle_curve_R250.yaml"
 
 #: the measurement, run in a subprocess by either tree: only the public API both have
 MEASURE = r"""
-import json, os, sys, time
+import dataclasses, json, os, sys, time
 import numpy as np
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation.model import build_model, initial_state
 from bogiesim.simulation.simulate import end_time, simulate
 path, distance, calls, t_max = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
-state_file = sys.argv[5]
+state_file, normal = sys.argv[5], sys.argv[6]
 sc = load_scenario(path)
+if normal != "default" and hasattr(sc.contact, "normal"):  # trees before issue 10: Hertz only
+    sc = dataclasses.replace(sc, contact=dataclasses.replace(sc.contact, normal=normal))
 model = build_model(sc)
 y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
 solver = dict(method="RK45", rtol=1e-4, atol=1e-6)
@@ -77,13 +82,21 @@ print(json.dumps({"rhs_us": best, "rtf": st["real_time_factor"], "nfev": st["nfe
 
 
 def measure(
-    tree: Path, scenario: Path, distance: float, calls: int, t_max: float, state: Path
+    tree: Path,
+    scenario: Path,
+    distance: float,
+    calls: int,
+    t_max: float,
+    state: Path,
+    normal: str = "hertz",
 ) -> dict:
     """One measurement in a subprocess with ``tree``'s sources; the right-hand side is
     timed at the state in the file ``state`` (made by the first measurement: reached by
-    running to ``distance``), so that both trees time the same contact configuration."""
+    running to ``distance``), so that both trees time the same contact configuration.
+    ``normal``: the normal-contact model (``hertz``, the only one of the baseline tree, for
+    the before/after comparison; ``default``: the scenario's)."""
     env = {**os.environ, "PYTHONPATH": str(tree / "src")}
-    args = [str(scenario), str(distance), str(calls), str(t_max), str(state)]
+    args = [str(scenario), str(distance), str(calls), str(t_max), str(state), normal]
     proc = subprocess.run(
         [sys.executable, "-c", MEASURE, *args], env=env, capture_output=True, text=True
     )
@@ -155,7 +168,8 @@ def run(quick: bool = False) -> dict:
         )  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         state = Path(tmp) / "vehicle_state.npz"
-        vehicle = [measure(ROOT, VEHICLE, 60.0, calls // 2, t_max, state) for _ in range(repeats)]
+        vehicle = [measure(ROOT, VEHICLE, 60.0, calls // 2, t_max, state, "default")
+                   for _ in range(repeats)]  # fmt: skip
     meta["full_vehicle"] = vehicle
     results += [
         _row("full vehicle: rhs call (min)", min(r["rhs_us"] for r in vehicle), "us"),
