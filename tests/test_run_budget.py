@@ -4,6 +4,8 @@ to change, and never replaces an earlier result."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from bogiesim.experiments import climb
@@ -108,7 +110,12 @@ def test_chatter_text_names_the_wheel_that_switched():
     from bogiesim.simulation.model import build_model
     from bogiesim.simulation.simulate import chatter_text
 
-    model = build_model(scenario_from_text(RUN.format(budget="{}")))
+    # Hertz: the nominal state then rests on the rails without penetration, so only the
+    # flange switches (with the strips the tread's load also changes between the two poses)
+    sc = scenario_from_text(RUN.format(budget="{}"))
+    model = build_model(
+        dataclasses.replace(sc, contact=dataclasses.replace(sc.contact, normal="hertz"))
+    )
     centred = model.nominal_state()
     pressed = centred.copy()
     pressed[model.layout.position("wheelset1", "y")] = -7e-3
