@@ -110,13 +110,26 @@ def _a22_geometry():
 
 
 def _hertz_end_to_end(geom, row):
-    """Hertz at the search's main point, FASTSIM on its ellipse: (Fx, Fy, p_max)."""
+    """Hertz at the search's main point, FASTSIM on its ellipse, in CONTACT's signs: (FX [N],
+    FS [N], p_max [Pa], MN [N mm]). The ellipse is symmetric, so CONTACT's creepages give
+    CONTACT's forces directly (docs/contact_mechanics.md, "Sign conventions")."""
     from bogiesim.contact.geometry import rigid_contact
 
-    point = rigid_contact(geom, row["y"] * 1e-3, row["yaw"] * 1e-3).main_point(row["side"])
+    # the patches file gives yaw in rad, y in mm
+    point = rigid_contact(geom, row["y"] * 1e-3, row["yaw"]).main_point(row["side"])
     a, b, _, p0 = hertz(row["FN"], point.A, point.B, E=E, nu=NU)
-    fx, fy, _ = _fastsim(row, a, b)
-    return fx, fy, p0
+    fx, fy, mz = _fastsim(row, a, b)
+    return fx, fy, p0, mz * 1e3
+
+
+def _strip_creepages(row, x, y):
+    """bogiesim's creepages (xi, eta, phi) [-, -, 1/m] at strip centres (x, y) [m] from
+    CONTACT's reference point, in that point's contact-plane axes: at the point xi = -cksi,
+    eta = ceta, phi = cphi (docs/contact_mechanics.md, "Sign conventions"), then Kalker's rigid
+    slip xi - phi y, eta + phi x. (xi must not be fed in CONTACT's sign, as for the ellipse:
+    the strips are not symmetric about the reference point.)"""
+    xi, eta, phi = -row["cksi"], row["ceta"], row["cphi"] * 1e3
+    return np.column_stack((xi - phi * y, eta + phi * x, np.full(len(x), phi)))
 
 
 def _strips_end_to_end(geom, row, model):
@@ -127,12 +140,13 @@ def _strips_end_to_end(geom, row, model):
     the patch (40 elements) with the creepages of CONTACT's planar rigid slip at each strip:
     xi - phi y_j, eta + phi x_j, phi, (x_j, y_j) the strip centre from CONTACT's reference
     point in that point's contact-plane axes; the strip forces resolved in the same axes.
-    Returns (Fx, Fy, p_max)."""
+    Returns, in CONTACT's signs, (FX [N], FS [N], p_max [Pa], MN [N mm] about CONTACT's
+    reference point)."""
     from bogiesim.contact import fields as fc
     from bogiesim.contact.geometry import rigid_contact
     from bogiesim.contact.strips import strip_creep_forces, strip_normal_contact
 
-    side, y, yaw = row["side"], row["y"] * 1e-3, row["yaw"] * 1e-3
+    side, y, yaw = row["side"], row["y"] * 1e-3, row["yaw"]  # [mm], [rad] as in the file
     rc = rigid_contact(geom, y, yaw)
     # CONTACT's wheel profile coordinate points to the field side on the right wheel and to
     # the track centre on the left one (ycp_w = +1.87 / -1.87 mm at y = 0); bogiesim's s is
@@ -171,36 +185,37 @@ def _strips_end_to_end(geom, row, model):
         return t1, np.cross(n, t1)
 
     t1r, t2r = axes(n_ref)
-    xi, eta, phi = row["cksi"], row["ceta"], row["cphi"] * 1e3
-    creep = np.zeros((rows.shape[0], 3))
-    for j, r in enumerate(rows):
-        d = r[:3] - r_ref
-        creep[j] = (xi - phi * (d @ t2r), eta + phi * (d @ t1r), phi)
-    f = strip_creep_forces(c, creep, MU, G=G, nu=NU, nx=40)
-    F = np.zeros(3)
+    d = rows[:, :3] - r_ref
+    f = strip_creep_forces(c, _strip_creepages(row, d @ t1r, d @ t2r), MU, G=G, nu=NU, nx=40)
+    F, M = np.zeros(3), 0.0
     for j in np.flatnonzero(run):
-        t1, t2 = axes(rows[j, fc.F_NX : fc.F_NX + 3])
-        F += f[j, 0] * t1 + f[j, 1] * t2
-    return F @ t1r, F @ t2r, float(c.peak[run].max())
+        n = rows[j, fc.F_NX : fc.F_NX + 3]
+        t1, t2 = axes(n)
+        Fj = f[j, 0] * t1 + f[j, 1] * t2
+        F += Fj
+        M += f[j, 2] * (n @ n_ref) + np.cross(d[j], Fj) @ n_ref  # about CONTACT's point
+    # CONTACT's FX = -F_x, FS = F_y, MN = M_z
+    return -(F @ t1r), F @ t2r, float(c.peak[run].max()), M * 1e3
 
 
-@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski"])
+@pytest.mark.parametrize("normal", ["hertz", "kik_piotrowski", "elastic_strips"])
 def test_end_to_end_with_bogiesim_geometry(patches, normal):
     # Same comparison as above, with the patch from bogiesim's own contact geometry at
     # CONTACT's wheelset position (y, yaw) and its normal model. Measured with Hertz: largest
     # |dFx| 0.066 mu N (y = 0), |dFy| 0.069 mu N (right wheel, y = 0.5 mm), rms 0.017 / 0.013
-    # mu N; peak pressure vs CONTACT's median 0.7 %, largest 23 % at right y = 0.5 mm
-    # (CONTACT's non-Hertzian patch). With the local strip model (strip-wise FASTSIM):
-    # 0.056 / 0.064 mu N, rms 0.015 / 0.011, peak pressure median 0.5 %, largest 5.9 %.
-    # Same tolerances for both. (The elastic strips miss them: 0.103 mu N in Fx at y = 0,
-    # where CONTACT's FX ~ 0 balances the spin over the patch; docs/contact_mechanics.md.)
+    # mu N; peak pressure vs CONTACT's median 0.4 %, largest 62 % at right y = 5 mm (the
+    # search's main point is on the tread there, CONTACT's patch at the flange root; 24 % at
+    # right y = 0.5 mm, CONTACT's non-Hertzian patch). With strip-wise FASTSIM, the local
+    # model: 0.079 (right y = 0) / 0.064 mu N, rms 0.021 / 0.011, peak median 0.3 %, largest
+    # 5.7 %; the elastic strips: 0.066 (right y = 5 mm) / 0.032 mu N, rms 0.018 / 0.008, peak
+    # median 0.3 %, largest 6.2 %. Same tolerances for all three (those of the test above).
     geom = _a22_geometry()
     err, dp = [], []
     for row in patches:
         if normal == "hertz":
-            fx, fy, p0 = _hertz_end_to_end(geom, row)
+            fx, fy, p0, _ = _hertz_end_to_end(geom, row)
         else:
-            fx, fy, p0 = _strips_end_to_end(geom, row, normal)
+            fx, fy, p0, _ = _strips_end_to_end(geom, row, normal)
         mun = MU * row["FN"]
         err.append(((fx - row["FX"]) / mun, (fy - row["FS"]) / mun))
         dp.append(abs(p0 / (row["pmax"] * 1e6) - 1.0))
@@ -230,3 +245,35 @@ def test_force_signs_agree_with_contact_wherever_the_force_is_substantial(patche
 # Spin moment: not asserted. FASTSIM's Mz on the ellipse is 0.06 to 2.8 times CONTACT's MN
 # (median 0.35, measured with the derived patch) and of opposite sign on two patches: the
 # spin moment depends on the patch shape, which an ellipse does not represent.
+
+
+def test_strip_creepages_follow_the_wheels_kinematics(patches):
+    # Oracle: the contact kernel's own strip creepages, from the material-point velocities of
+    # the wheel rolling at CONTACT's pitch rate (A-2.2 right wheel, y = 0, the local model at
+    # FZ = 10 kN; an independent computation). Its xi at CONTACT's reference point is -cksi,
+    # and xi falls toward the flange (the rolling radius grows): the same sign of gradient as
+    # _strip_creepages' (a reversed spin term went unseen before). Measured: xi at the point
+    # 5.78e-5 against -cksi = 5.665e-5 (2 %: the strips' own rolling radius); gradient along
+    # the profile coordinate, kernel / _strip_creepages, 0.074 / 0.063 1/m = 1.17 (CONTACT's
+    # cphi is the spin at the point; the conicity varies across the 14 mm wide patch).
+    # Tolerances: 5 % on xi; the ratio of gradients in (0.8, 1.5), which a reversed sign (-1)
+    # cannot meet.
+    from bogiesim.commands.contact import command_parameters
+    from bogiesim.contact import _wheel_contact_kernel as W
+    from bogiesim.contact import fields as fc
+    from bogiesim.contact.wheel import position_for_load, rigid_position, wheel_contact_at
+
+    row = next(r for r in patches if r["side"] == "right" and r["y"] == 0.0)
+    geom = _a22_geometry()
+    kw = {"cpar": command_parameters(MU, "kik_piotrowski"), "spin": -row["vpitch"], "speed": 2.0}
+    roll = rigid_position(geom, 0.0, 0.0)[1]
+    z = position_for_load(geom, "right", 0.0, roll, 0.0, 1e4, **kw)
+    strips = wheel_contact_at(geom, "right", 0.0, z, roll, 0.0, **kw).strips
+    on = strips.load > 0.0
+    s, xi = strips.rows[on, fc.F_S], strips.state[on, W.ST_XI]
+    s_ref = row["ycp_w"] * 1e-3  # the right wheel's s is CONTACT's ycp_w
+    assert np.interp(s_ref, s, xi) == pytest.approx(-row["cksi"], rel=0.05)
+    # on the right wheel at y = 0 the profile coordinate s runs along -t2 (toward the field)
+    ours = _strip_creepages(row, np.zeros(2), -np.array([0.0, 1.0]))[:, 0]
+    ratio = np.polyfit(s, xi, 1)[0] / (ours[1] - ours[0])
+    assert 0.8 < ratio < 1.5

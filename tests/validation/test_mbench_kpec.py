@@ -168,3 +168,94 @@ def test_strip_models_against_the_same_geometry_reference(results, model):
         ph, ah = results[("halfspace", y_mm)]
         assert p == pytest.approx(ph, rel=tol_p), y_mm
         assert a == pytest.approx(ah, rel=tol_a), y_mm
+
+
+# --- tangential problem: FX, FS, MN at CONTACT's exact-theory creepages and normal force ---
+
+MU = 0.3
+TANGENTIAL_MODELS = ("hertz", *STRIP_MODELS)
+
+
+@pytest.fixture(scope="module")
+def tangential(reference):
+    """CONTACT's (FX [N], FS [N], MN [N mm]) for every method and case: bogiesim's models
+    end to end as test_mbench_creep (Hertz + FASTSIM 40 x 40; the strip models with strip-wise
+    FASTSIM), each at CONTACT_exact's creepages, reference point and F_N; KPEC and ANALYN as
+    CONTACT solved them (at their own reference points and creepages, from the same pose)."""
+    from validation.test_mbench_creep import _a22_geometry, _hertz_end_to_end, _strips_end_to_end
+
+    geom = _a22_geometry()
+    out = {}
+    for y_mm in CASES:
+        for m in ("CONTACT_exact", "KPEC", "ANALYN"):
+            r = reference[(m, y_mm)]
+            out[(m, y_mm)] = (r["FX_N"], r["FS_N"], r["MN_Nmm"])
+        r = reference[("CONTACT_exact", y_mm)]
+        row = {
+            "side": "right", "y": y_mm, "yaw": r["yaw_rad"], "FN": r["FN_N"],
+            "cksi": r["cksi"], "ceta": r["ceta"], "cphi": r["cphi_rad_per_mm"],
+            "ycp_w": r["ycp_w_mm"],
+        }  # fmt: skip
+        fx, fs, _, mn = _hertz_end_to_end(geom, row)
+        out[("hertz", y_mm)] = (fx, fs, mn)
+        for model in STRIP_MODELS:
+            fx, fs, _, mn = _strips_end_to_end(geom, row, model)
+            out[(model, y_mm)] = (fx, fs, mn)
+    return out
+
+
+def _force_errors(tangential, reference, method, y_mm):
+    """(FX, FS) error of ``method`` against CONTACT's exact theory in units of mu F_N, and the
+    relative error of MN."""
+    fx, fs, mn = tangential[(method, y_mm)]
+    ex, es, em = tangential[("CONTACT_exact", y_mm)]
+    mun = MU * reference[("CONTACT_exact", y_mm)]["FN_N"]
+    return (fx - ex) / mun, (fs - es) / mun, mn / em - 1.0
+
+
+def _print_tangential_table(tangential, reference):
+    methods = (*TANGENTIAL_MODELS, "KPEC", "ANALYN", "CONTACT_exact")
+    print("\nA-2.2 right wheel: FX, FS [N], MN [N mm] (FX, FS error / mu F_N; MN error)")
+    for y_mm in CASES:
+        note = "  (bogiesim's profiles differ from CONTACT's here)" if y_mm == 5.0 else ""
+        print(f"  y = {y_mm} mm{note}")
+        for m in methods:
+            fx, fs, mn = tangential[(m, y_mm)]
+            dx, ds, dm = _force_errors(tangential, reference, m, y_mm)
+            print(f"    {m:15s} {fx:8.1f} {fs:8.1f} {mn:8.0f}   ({dx:+.3f} {ds:+.3f} {dm:+.0%})")
+
+
+def test_strip_models_tangential_against_kpec_and_analyn(tangential, reference):
+    """At the two poses where the profiles agree (y = 0, 0.5 mm), the force component on which
+    KPEC and ANALYN are furthest off: FX at y = 0 (both 0.11 mu F_N; CONTACT's FX ~ 0 balances
+    the spin-induced longitudinal slip across the patch) and FS at y = 0.5 mm (0.109 / 0.092
+    mu F_N; CONTACT's widest, most conformal patch). Measured with strip-wise FASTSIM:
+    FX at y = 0 0.079 (kik_piotrowski) / 0.035 (elastic_strips), FS at y = 0.5 mm 0.064 /
+    0.032 mu F_N. Bound: the better of KPEC and ANALYN (margin >= 30 %). Not asserted, because
+    it does not hold: FX at y = 0.5 mm, where the elastic strips are off by 0.064 mu F_N
+    against KPEC's 0.032 (the local model 0.025), and FS at y = 0 (all within 0.01 mu F_N,
+    ANALYN 0.003)."""
+    _print_tangential_table(tangential, reference)
+    for model in STRIP_MODELS:
+        for y_mm, q in ((0.0, 0), (0.5, 1)):
+            best = min(abs(_force_errors(tangential, reference, m, y_mm)[q]) for m in
+                       ("KPEC", "ANALYN"))  # fmt: skip
+            ours = abs(_force_errors(tangential, reference, model, y_mm)[q])
+            assert ours < best, (model, y_mm, q)
+
+
+def test_strip_models_spin_moment_closer_than_hertz(tangential, reference):
+    """The spin moment depends on the patch's shape, which the ellipse lacks (test_mbench_creep:
+    not validated with Hertz). Measured at y = 0 / 0.5 mm, relative to CONTACT's MN: Hertz
+    -69 % / -115 % (wrong sign at 0.5 mm), kik_piotrowski -48 % / -41 %, elastic_strips
+    -27 % / -10 % (ANALYN -28 % / -10 %, KPEC +74 % / +19 %). Asserted: both strip models
+    closer than Hertz (margin >= 20 points), with CONTACT's sign at all three poses (at
+    y = 5 mm the root patch alone, pressed to CONTACT's F_N: -7 % / -2 %)."""
+    for y_mm in (0.0, 0.5):
+        hertz_err = abs(_force_errors(tangential, reference, "hertz", y_mm)[2])
+        for model in STRIP_MODELS:
+            assert abs(_force_errors(tangential, reference, model, y_mm)[2]) < hertz_err
+    for y_mm in CASES:
+        em = tangential[("CONTACT_exact", y_mm)][2]
+        for model in STRIP_MODELS:
+            assert math.copysign(1.0, tangential[(model, y_mm)][2]) == math.copysign(1.0, em)
