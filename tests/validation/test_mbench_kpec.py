@@ -1,4 +1,4 @@
-"""Non-Hertzian normal contact against CONTACT on the A-2.2 right wheel (KPEC, ANALYN, exact).
+"""Non-Hertzian contact against CONTACT on the A-2.2 right wheel (KPEC, ANALYN, exact).
 
 Reference: ``tests/validation/data/mbench_A22_kpec_CONTACT.csv``: the Manchester contact
 benchmark A-2.2 right wheel at y = 0, 0.5 and 5 mm (yaw 0, 1.2, 12 mrad), F_N from FZ = 10 kN,
@@ -14,6 +14,10 @@ At y = 5 mm the profiles differ where it matters: CONTACT's whole load is at the
 (one patch), while bogiesim's rigid geometry still touches on the tread (the root point's gap
 is 5 um above it, test_mbench_a22_geometry.AFTER_JUMP), so two patches share the load. Only
 the same-geometry comparison is meaningful there.
+
+Tangential problem (the second half): FX, FS and MN of Hertz + FASTSIM and of the strip models
+with strip-wise FASTSIM at CONTACT_exact's creepages and F_N (test_mbench_creep's end-to-end
+helpers), against the exact theory, beside KPEC's and ANALYN's; errors in units of mu F_N.
 """
 
 from __future__ import annotations
