@@ -25,10 +25,18 @@ run:
   budget: {budget}
 """
 
+#: the budget holds for scipy's RK45 and the compiled DOPRI5 (which checks it per block)
+METHODS = ("RK45", "DOPRI5")
 
-def test_a_run_out_of_steps_stops_with_the_key_to_raise(tmp_path):
+
+def _run_text(budget: str, method: str) -> str:
+    return RUN.format(budget=budget) + f"  solver: {{method: {method}}}\n"
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_run_out_of_steps_stops_with_the_key_to_raise(tmp_path, method):
     # 0.2 s at ~2 ms per RK45 step needs ~100 steps: 30 are not enough
-    sc = scenario_from_text(RUN.format(budget="{max_steps: 30}"))
+    sc = scenario_from_text(_run_text("{max_steps: 30}", method))
     result = run_scenario(sc, tmp_path / "r.h5")
     assert result.status == "budget_exceeded"
     assert "30 solver steps" in result.message and "run.budget.max_steps" in result.message
@@ -38,11 +46,14 @@ def test_a_run_out_of_steps_stops_with_the_key_to_raise(tmp_path):
     assert res.time.size == int(res.time[-1] / 0.005 + 1e-9) + 1
 
 
-def test_a_stalled_run_says_where_and_keeps_the_earlier_result(tmp_path):
+@pytest.mark.parametrize("method", METHODS)
+def test_a_stalled_run_says_where_and_keeps_the_earlier_result(tmp_path, method):
     out = tmp_path / "r.h5"
-    assert run_scenario(scenario_from_text(RUN.format(budget="{}")), out).status == "completed"
+    done = run_scenario(scenario_from_text(_run_text("{}", method)), out)
+    assert done.status == "completed"
     # a stall threshold no step can meet: 20 steps must advance 1 s
-    stalled = scenario_from_text(RUN.format(budget="{stall_steps: 20, stall_advance_ms: 1000}"))
+    text = _run_text("{stall_steps: 20, stall_advance_ms: 1000}", method)
+    stalled = scenario_from_text(text)
     result = run_scenario(stalled, out)
     assert result.status == "budget_exceeded" and "stalled: 20 solver steps" in result.message
     # the diagnosis of the contact (on straight track at 2 mm: tread contacts only)

@@ -297,12 +297,17 @@ def _flanging_model():
     return model, static_state(model, y)
 
 
-def test_status_derailed_on_wheel_lift():
+#: the stops hold for scipy's RK45 and the compiled DOPRI5 (its stops are its own code)
+METHODS = ("RK45", "DOPRI5")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_status_derailed_on_wheel_lift(method):
     """A wheel whose tread is off the rail beyond the threshold stops the run as derailed."""
     model, y0 = _flanging_model()
     lift = model.evaluate(0.0, y0).wheels[0, 0, K.W_LIFT]
     assert lift > 1e-5  # the climbing wheel's tread has left the rail
-    res = simulate(model, y0, 0.1, wheel_lift_stop=0.5 * lift, **SOLVER)
+    res = simulate(model, y0, 0.1, wheel_lift_stop=0.5 * lift, **{**SOLVER, "method": method})
     assert res.status == "derailed"
     assert "wheelset1 left" in res.message
 
@@ -314,24 +319,26 @@ vehicle: {wheelset: solid, flange: fixed}
 track:
   - {type: tangent, length_m: 10}
   - {type: curve, length_m: 40, radius_m: 50, direction: right}
-run: {speed_kmh: 150, start_distance_m: 5, distance_m: 40, output_interval_s: OUT}
+run: {speed_kmh: 150, start_distance_m: 5, distance_m: 40, output_interval_s: OUT,
+      solver: {method: METHOD}}
 """
 
 
-def _derail(tmp_path, output_interval: float):
-    sc = scenario_from_text(DERAIL.replace("OUT", str(output_interval)))
+def _derail(tmp_path, output_interval: float, method: str):
+    sc = scenario_from_text(DERAIL.replace("OUT", str(output_interval)).replace("METHOD", method))
     path = tmp_path / f"derail_{output_interval:g}.h5"
     result = run_scenario(sc, path)
     return result, load_results(path)
 
 
-def test_derailment_stop_located_at_the_limit(tmp_path):
+@pytest.mark.parametrize("method", METHODS)
+def test_derailment_stop_located_at_the_limit(tmp_path, method):
     """150 km/h into R = 50 m derails in 0.12 s. The stop is an event: the last recorded
     sample is where the largest wheel lift crosses the 5 mm limit (before issue 9 it was the
     next 5 ms output sample, at 25 mm), and its time does not depend on the output
     interval (a run sampled 50 times finer stops at the same time)."""
     limit = 0.005
-    result, res = _derail(tmp_path, 0.005)
+    result, res = _derail(tmp_path, 0.005, method)
     assert result.status == res.status == "derailed"
     lift = np.array(
         [res[f"criteria/wheelset{i}/{side}/wheel_lift"] for i in (1, 2) for side in SIDES]
@@ -343,7 +350,7 @@ def test_derailment_stop_located_at_the_limit(tmp_path):
     assert t_stop == pytest.approx(result.t_end, abs=0.0)
     assert 0.0 < t_stop - res.time[-2] < 0.005  # off the output grid
     assert f"lifted 5.000 mm (limit 5 mm) at t = {t_stop:.6f} s" in res.message
-    fine, res_fine = _derail(tmp_path, 0.0001)
+    fine, res_fine = _derail(tmp_path, 0.0001, method)
     assert fine.status == "derailed"
     # the same solver steps and the same root on their dense output: 1e-9 s covers brentq
     assert res_fine.time[-1] == pytest.approx(t_stop, abs=1e-9)
@@ -366,17 +373,23 @@ def test_wheel_lift_from_the_last_call_or_a_new_evaluation():
     assert not np.array_equal(lift, fresh)
 
 
-def test_status_failed_on_blow_up():
+@pytest.mark.parametrize("method", METHODS)
+def test_status_failed_on_blow_up(method):
     sc = straight_scenario("solid", 60.0, 2.0)
     model = build_model(sc)
-    res = simulate(model, initial_state(model, sc.run.initial), 0.1, lateral_stop=1e-3, **SOLVER)
+    y0 = initial_state(model, sc.run.initial)
+    res = simulate(model, y0, 0.1, lateral_stop=1e-3, **{**SOLVER, "method": method})
     assert res.status == "failed"
     assert "lateral displacement" in res.message
 
 
-def test_status_interrupted_keeps_valid_file(tmp_path):
-    """Ctrl-C between steps: the file holds everything up to there, status interrupted."""
+@pytest.mark.parametrize("method", METHODS)
+def test_status_interrupted_keeps_valid_file(tmp_path, method):
+    """Ctrl-C between steps (DOPRI5: between its compiled blocks): the file holds everything
+    up to there, status interrupted."""
     sc = straight_scenario("solid", 60.0, 1.0)
+    solver = dataclasses.replace(sc.run.solver, method=method)
+    sc = dataclasses.replace(sc, run=dataclasses.replace(sc.run, solver=solver))
 
     def interrupt(t, wall):
         if t > 0.02:

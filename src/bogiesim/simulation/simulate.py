@@ -35,6 +35,7 @@ from scipy import integrate, optimize
 from bogiesim import __version__
 from bogiesim.contact.fields import WR_SSPLIT
 from bogiesim.profiles import flange_face_angle
+from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation import criteria
 from bogiesim.simulation.budget import Budget, BudgetExceeded, BudgetMeter, RecentStates
@@ -312,6 +313,230 @@ def chatter_text(model: Model, recent: RecentStates) -> str:
     )
 
 
+class _Loop:
+    """One integration of :func:`simulate`: steps, samples, stops; ``run()`` returns
+    (status, message, stop time or None) and leaves ``t``, ``nsteps``, ``n_samples``."""
+
+    njev = 0
+    nlu = 0
+
+    def __init__(self, model, y0, t_end, method, rtol, atol, max_step, times, lift,
+                 lateral, lateral_stop, on_sample, progress, meter, recent, wall0):  # fmt: skip
+        self.model, self.t_end, self.method = model, t_end, method
+        self.rtol, self.atol, self.max_step = rtol, atol, max_step
+        self.times, self.lift, self.lateral, self.lateral_stop = times, lift, lateral, lateral_stop
+        self.on_sample, self.progress = on_sample, progress
+        self.meter, self.recent, self.wall0 = meter, recent, wall0
+        self.y0 = np.array(y0, dtype=float)
+        self.t = 0.0
+        self.nsteps = 0
+        self.n_samples = 0
+
+    def emit(self, ev: Evaluation) -> None:
+        if self.on_sample is not None:
+            self.on_sample(ev)
+        self.n_samples += 1
+
+    def lateral_message(self, worst: float) -> str:
+        return (
+            f"wheelset lateral displacement {worst * 1e3:.1f} mm "
+            f"> {self.lateral_stop * 1e3:g} mm at t = {self.t:.5g} s (state blow-up)"
+        )
+
+    def end_of_step(self, t: float, y: np.ndarray) -> None:
+        """Progress, the recent states and the budget after an accepted step."""
+        if self.progress is not None:
+            self.progress(t, time.perf_counter() - self.wall0)
+        self.recent.append(t, y)
+        self.meter.check(t)
+
+    def run(self) -> tuple[str, str, float | None]:
+        model, lift = self.model, self.lift
+        try:
+            ev = model.evaluate(0.0, self.y0)
+            self.emit(ev)
+            if lift.exceeded(ev):
+                return "derailed", lift.message(ev), 0.0
+            return self.integrate()
+        except BudgetExceeded as exc:
+            return "budget_exceeded", f"{exc.reason}; {chatter_text(model, self.recent)}", None
+        except KeyboardInterrupt as exc:  # its text, if any, is the reason (run: SIGTERM)
+            reason = str(exc) or "interrupted by the user"
+            return "interrupted", f"{reason} at t = {self.t:.5g} s", None
+
+
+class _ScipyLoop(_Loop):
+    """scipy's ``OdeSolver`` stepped from Python (``RK45``, ``DOP853``, ``LSODA``, ...)."""
+
+    def integrate(self) -> tuple[str, str, float | None]:
+        model, lift, times = self.model, self.lift, self.times
+        kwargs = {"rtol": self.rtol, "atol": self.atol}
+        if self.max_step is not None:
+            kwargs["max_step"] = self.max_step
+        solver = METHODS[self.method](model.rhs, 0.0, self.y0, self.t_end, **kwargs)
+        self.solver = solver
+        next_i = 1
+        while solver.status == "running":
+            t_old = solver.t
+            msg = solver.step()
+            self.t = solver.t
+            self.nsteps += 1
+            if solver.status == "failed":
+                return "failed", f"solver {self.method} failed at t = {solver.t:.5g} s: {msg}", None
+            y = solver.y
+            if not np.all(np.isfinite(y)):
+                return "failed", f"non-finite state at t = {solver.t:.5g} s", None
+            ylat = np.abs(y[self.lateral])
+            if ylat.max() > self.lateral_stop:
+                return "failed", self.lateral_message(ylat.max()), None
+            # this step's output samples, then its end, against the lift limit: the first
+            # point beyond it stops the run with a last sample at the located crossing
+            dense = solver.dense_output() if next_i < times.size else None
+            t_ok, t_over = t_old, None
+            while next_i < times.size and times[next_i] <= solver.t:
+                ev = model.evaluate(float(times[next_i]), dense(times[next_i]))
+                if lift.exceeded(ev):
+                    t_over = ev.t
+                    break
+                self.emit(ev)
+                t_ok = ev.t
+                next_i += 1
+            if t_over is None and lift.exceeded_at(solver.t, y):
+                t_over = solver.t
+            if t_over is not None:
+                ev = lift.crossing(dense or solver.dense_output(), t_ok, t_over)
+                self.emit(ev)
+                return "derailed", lift.message(ev), ev.t
+            self.end_of_step(solver.t, y)
+        self.njev = int(getattr(solver, "njev", 0))
+        self.nlu = int(getattr(solver, "nlu", 0))
+        return "completed", f"reached t = {self.t_end:g} s", None
+
+
+#: the compiled integrator's name (``run.solver.method``)
+COMPILED_METHOD = "DOPRI5"
+#: steps per compiled block: Python (budget, progress, Ctrl-C) runs between blocks; at
+#: ~0.2 ms per step of the bogie a block lasts ~25 ms, a prompt stop
+BLOCK_STEPS = 128
+#: output samples a block holds before it returns
+BLOCK_SAMPLES = 32
+
+
+def initial_step(fun, t0, y0, f0, t_bound, max_step, order, rtol, atol) -> float:
+    """First step size [s] (Hairer, Nørsett, Wanner, "Solving Ordinary Differential
+    Equations I", 2nd ed. 1993, II.4), as scipy's ``select_initial_step`` (scipy 1.17)."""
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0
+
+    def norm(x):
+        return float(np.linalg.norm(x) / x.size**0.5)
+
+    scale = atol + np.abs(y0) * rtol
+    d0, d1 = norm(y0 / scale), norm(f0 / scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    f1 = fun(t0 + h0, y0 + h0 * f0)
+    d2 = norm((f1 - f0) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1 / (order + 1))
+    return min(100 * h0, h1, interval, max_step)
+
+
+class _DenseStep:
+    """The dense output of one compiled step (callable t -> y), for the lift crossing."""
+
+    def __init__(self, t_old: float, t: float, y_old: np.ndarray, q: np.ndarray):
+        self.t_old, self.h, self.y_old, self.q = t_old, t - t_old, y_old.copy(), q.copy()
+
+    def __call__(self, t: float) -> np.ndarray:
+        out = np.empty_like(self.y_old)
+        D.dense_state(float(t), self.t_old, self.h, self.y_old, self.q, out)
+        return out
+
+
+class _CompiledLoop(_Loop):
+    """The compiled Dormand-Prince 5(4) (``DOPRI5``, :mod:`._dopri5_kernel`) in blocks."""
+
+    def integrate(self) -> tuple[str, str, float | None]:
+        model, lift, n = self.model, self.lift, self.y0.size
+        max_step = math.inf if self.max_step is None else float(self.max_step)
+        if not max_step > 0.0:
+            raise ValueError(f"max_step must be > 0 [s], got {self.max_step!r}")
+        y = self.y0.copy()
+        f = model.rhs(0.0, y)
+        h0 = initial_step(
+            model.rhs, 0.0, y, f, self.t_end, max_step, 4, self.rtol, self.atol
+        )  # fmt: skip
+        st = np.zeros(D.NST)
+        st[D.ST_H_ABS] = h0
+        st[D.ST_I_SAMPLE] = 1.0  # t = 0 is sampled already
+        y_old, k, q, work = np.empty(n), np.empty((7, n)), np.empty((n, 4)), np.empty((3, n))
+        out_t, out_y, out_dydt = (np.empty(BLOCK_SAMPLES), np.empty((BLOCK_SAMPLES, n)),
+                                  np.empty((BLOCK_SAMPLES, n)))  # fmt: skip
+        out_rec = tuple(np.zeros((BLOCK_SAMPLES, *r.shape)) for r in model.new_records())
+        step_t, step_y = np.empty(BLOCK_STEPS), np.empty((BLOCK_STEPS, n))
+        step_nsamp, cnt = np.zeros(BLOCK_STEPS, dtype=np.int64), np.zeros(D.NCNT, np.int64)
+        lateral = np.array(self.lateral, dtype=np.int64)
+        rec, args = model.new_records(), model.kernel_args()  # scratch: not the rhs cache
+        try:
+            while True:
+                code = D.advance(
+                    st, y, f, y_old, k, q, work, _DOPRI5_TABLEAU, float(self.t_end), max_step,
+                    float(self.rtol), float(self.atol), self.times, float(lift.limit), lateral,
+                    float(self.lateral_stop), BLOCK_STEPS, out_t, out_y, out_dydt, out_rec,
+                    step_t, step_y, step_nsamp, cnt, rec, args,
+                )  # fmt: skip
+                done = 0
+                for m in range(cnt[D.CNT_STEPS]):  # the block's steps, as the scipy loop
+                    self._emit_block(out_t, out_y, out_dydt, out_rec, done, step_nsamp[m])
+                    done = step_nsamp[m]
+                    self.t = float(step_t[m])
+                    self.nsteps += 1
+                    self.end_of_step(self.t, step_y[m])
+                self._emit_block(out_t, out_y, out_dydt, out_rec, done, cnt[D.CNT_SAMPLES])
+                self.t = float(st[D.ST_T])
+                if code == D.BLOCK:
+                    continue
+                if code == D.FINISHED:
+                    return "completed", f"reached t = {self.t_end:g} s", None
+                self.nsteps += 1  # the step that stopped the run
+                return self._stop(code, st, y_old, y, q)
+        finally:
+            model.nfev += int(st[D.ST_NFEV])
+
+    def _emit_block(self, out_t, out_y, out_dydt, out_rec, start: int, stop: int) -> None:
+        for j in range(start, stop):
+            recs = (r[j].copy() for r in out_rec)
+            self.emit(Evaluation(float(out_t[j]), out_y[j].copy(), out_dydt[j].copy(), *recs))
+
+    def _stop(self, code: int, st, y_old, y, q) -> tuple[str, str, float | None]:
+        t = self.t
+        if code == D.TOO_SMALL_STEP:
+            return "failed", (
+                f"solver {self.method} failed at t = {t:.5g} s: Required step size is "
+                "less than spacing between numbers."
+            ), None  # fmt: skip
+        if code == D.NON_FINITE:
+            return "failed", f"non-finite state at t = {t:.5g} s", None
+        if code == D.LATERAL:
+            return "failed", self.lateral_message(float(st[D.ST_LATERAL])), None
+        dense = _DenseStep(float(st[D.ST_T_OLD]), t, y_old, q)
+        ev = self.lift.crossing(dense, float(st[D.ST_T_OK]), float(st[D.ST_T_OVER]))
+        self.emit(ev)
+        return "derailed", self.lift.message(ev), ev.t
+
+
+#: scipy's RK45 coefficients (Dormand & Prince 1980), contiguous float64 for the kernel
+_DOPRI5_TABLEAU = tuple(
+    np.ascontiguousarray(a, dtype=np.float64)
+    for a in (integrate.RK45.A, integrate.RK45.B, integrate.RK45.C, integrate.RK45.E,
+              integrate.RK45.P)
+)  # fmt: skip
+
+
 def end_time(model: Model, requested: float) -> float:
     """The run's end time [s]: ``requested``, shortened so that the leading wheelset stays
     on the track (it is ``model.topology.lead`` ahead of the vehicle reference)."""
@@ -372,105 +597,42 @@ def simulate(
     -------
     SimulationResult
     """
-    if method not in METHODS:
-        raise ValueError(f"solver method {method!r} unknown; valid: {', '.join(METHODS)}")
+    if method not in METHODS and method != COMPILED_METHOD:
+        valid = ", ".join((COMPILED_METHOD, *METHODS))
+        raise ValueError(f"solver method {method!r} unknown; valid: {valid}")
     if not (t_end > 0.0 and math.isfinite(t_end)):
         raise ValueError(f"t_end must be a positive finite time [s], got {t_end!r}")
     if not output_interval > 0.0:
         raise ValueError(f"output_interval must be > 0 [s], got {output_interval!r}")
-    kwargs = {"rtol": rtol, "atol": atol}
-    if max_step is not None:
-        kwargs["max_step"] = max_step
-    nfev0 = model.nfev
-    wall0 = time.perf_counter()
-    solver = METHODS[method](model.rhs, 0.0, np.array(y0, dtype=float), t_end, **kwargs)
     n_out = int(math.floor(t_end / output_interval + 1e-9))
     times = np.arange(n_out + 1) * output_interval
     if times[-1] < t_end - 1e-12:
         times = np.append(times, t_end)
     lift = _LiftWatch(model, wheel_lift_stop)
     lateral = [model.layout.position(w, "y") for w in model.wheelsets]
-    status, message = "completed", f"reached t = {t_end:g} s"
-    nsteps = 0
-    n_samples = 0
-    t_stop = None  # time of the derailment stop
     meter = BudgetMeter(budget or Budget(key="run.budget"))
     recent = RecentStates(spacing=output_interval)
-
-    def emit(ev: Evaluation) -> None:
-        nonlocal n_samples
-        if on_sample is not None:
-            on_sample(ev)
-        n_samples += 1
-
-    try:
-        ev = model.evaluate(0.0, solver.y)
-        emit(ev)
-        next_i = 1
-        if lift.exceeded(ev):
-            status, message, t_stop = "derailed", lift.message(ev), 0.0
-        while status == "completed" and solver.status == "running":
-            t_old = solver.t
-            msg = solver.step()
-            nsteps += 1
-            if solver.status == "failed":
-                status, message = "failed", f"solver {method} failed at t = {solver.t:.5g} s: {msg}"
-                break
-            y = solver.y
-            if not np.all(np.isfinite(y)):
-                status, message = "failed", f"non-finite state at t = {solver.t:.5g} s"
-                break
-            ylat = np.abs(y[lateral])
-            if ylat.max() > lateral_stop:
-                status, message = (
-                    "failed",
-                    f"wheelset lateral displacement {ylat.max() * 1e3:.1f} mm "
-                    f"> {lateral_stop * 1e3:g} mm at t = {solver.t:.5g} s (state blow-up)",
-                )
-                break
-            # this step's output samples, then its end, against the lift limit: the first
-            # point beyond it stops the run with a last sample at the located crossing
-            dense = solver.dense_output() if next_i < times.size else None
-            t_ok, t_over = t_old, None
-            while next_i < times.size and times[next_i] <= solver.t:
-                ev = model.evaluate(float(times[next_i]), dense(times[next_i]))
-                if lift.exceeded(ev):
-                    t_over = ev.t
-                    break
-                emit(ev)
-                t_ok = ev.t
-                next_i += 1
-            if t_over is None and lift.exceeded_at(solver.t, y):
-                t_over = solver.t
-            if t_over is not None:
-                ev = lift.crossing(dense or solver.dense_output(), t_ok, t_over)
-                emit(ev)
-                status, message, t_stop = "derailed", lift.message(ev), ev.t
-                break
-            if progress is not None:
-                progress(solver.t, time.perf_counter() - wall0)
-            recent.append(solver.t, y)
-            meter.check(solver.t)
-    except BudgetExceeded as exc:
-        status, message = "budget_exceeded", f"{exc.reason}; {chatter_text(model, recent)}"
-    except KeyboardInterrupt as exc:  # its text, if any, is the reason (run: SIGTERM)
-        reason = str(exc) or "interrupted by the user"
-        status, message = "interrupted", f"{reason} at t = {solver.t:.5g} s"
-    t_last = float(solver.t) if t_stop is None else t_stop
+    nfev0 = model.nfev
+    wall0 = time.perf_counter()
+    loop = _CompiledLoop if method == COMPILED_METHOD else _ScipyLoop
+    run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
+               lateral_stop, on_sample, progress, meter, recent, wall0)  # fmt: skip
+    status, message, t_stop = run.run()
+    t_last = run.t if t_stop is None else t_stop
     wall = time.perf_counter() - wall0
     stats = {
         "method": method,
         "rtol": rtol,
         "atol": atol,
         "nfev": model.nfev - nfev0,
-        "njev": int(getattr(solver, "njev", 0)),
-        "nlu": int(getattr(solver, "nlu", 0)),
-        "nsteps": nsteps,
+        "njev": run.njev,
+        "nlu": run.nlu,
+        "nsteps": run.nsteps,
         "wall_time_s": wall,
         "simulated_time_s": t_last,
         "real_time_factor": t_last / wall if wall > 0 else float("inf"),
     }
-    return SimulationResult(status, message, t_last, n_samples, stats)
+    return SimulationResult(status, message, t_last, run.n_samples, stats)
 
 
 def run_scenario(
