@@ -133,8 +133,9 @@ def test_defaults_are_documented_values(tmp_path):
     assert sc.track == (TangentSection(length=100.0),)
     assert sc.run.speed == pytest.approx(60 / 3.6)
     assert sc.run.end_time(100.0) == pytest.approx(100.0 / (60 / 3.6))
-    # RK45 at rtol 1e-4, atol 1e-6: the integrator chosen by measurement (docs/dynamics.md)
-    assert sc.run.solver.method == "RK45"
+    # DOPRI5 (RK45's method compiled, held to scipy's RK45 by tests/test_dopri5.py) at
+    # rtol 1e-4, atol 1e-6: the integrator chosen by measurement (docs/dynamics.md)
+    assert sc.run.solver.method == "DOPRI5"
     assert (sc.run.solver.rtol, sc.run.solver.atol) == (1e-4, 1e-6)
     # the programmatic defaults equal the file defaults
     assert RunScenario(source=sc.source, name=sc.name).run == sc.run

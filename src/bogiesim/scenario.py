@@ -456,10 +456,10 @@ class SolverSettings:
     """Integrator settings: the compiled DOPRI5 or a scipy.integrate.solve_ivp method."""
 
     method: str = param(
-        "RK45",
+        "DOPRI5",
         choices=("DOPRI5", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
-        doc="DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's steps without Python per "
-        "step; the others scipy's solve_ivp methods (docs/dynamics.md)",
+        doc="DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's method without Python per "
+        "step (held to RK45 by a test); the others scipy's solve_ivp (docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")
     atol: float = param(1e-6, positive=True, max=1e-2, unit="state units", doc="absolute tolerance")

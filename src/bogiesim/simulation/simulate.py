@@ -549,7 +549,7 @@ def simulate(
     y0: np.ndarray,
     t_end: float,
     *,
-    method: str = "RK45",
+    method: str = "DOPRI5",
     rtol: float = 1e-4,
     atol: float = 1e-6,
     max_step: float | None = None,
@@ -571,7 +571,9 @@ def simulate(
     t_end : float
         End time [s].
     method : str
-        A scipy solver: ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
+        ``DOPRI5`` (the compiled Dormand-Prince 5(4), :mod:`._dopri5_kernel`: scipy RK45's
+        method, steps and dense output, without Python per step) or a scipy solver:
+        ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
     max_step : float or None
