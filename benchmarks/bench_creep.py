@@ -25,6 +25,7 @@ from bogiesim.contact import _fastsim_kernel as fk
 from bogiesim.contact import _hertz_kernel as hk
 from bogiesim.contact import _kalker_kernel as kk
 from bogiesim.contact.creep import _creep_kernel as ck
+from bogiesim.contact.creep import model_parameters
 from bogiesim.contact.hertz import effective_modulus, hertz_table
 from bogiesim.contact.kalker import kalker_table
 
@@ -66,12 +67,19 @@ def _patches(n: int, seed: int = 0, scale: float = 1.0) -> dict[str, np.ndarray]
     }
 
 
+#: FASTSIM's traction bound as the simulation passes it: a run-time value from the creep
+#: parameters (the default model's), not a literal, which would let LLVM compile a
+#: branch-free loop the simulation never runs (measured 1.4-2.6x slower, issue 12); passed
+#: explicitly, as numba compiles an omitted default argument as a constant too
+BOUND = int(model_parameters("fastsim", {})[0])
+
+
 @numba.njit
-def _serial_fastsim(xi, eta, phi, a, b, N, mu, L1, L2, L3, nx, ny):
+def _serial_fastsim(xi, eta, phi, a, b, N, mu, L1, L2, L3, nx, ny, bound):
     s = 0.0
     for k in range(xi.shape[0]):
         fx, fy, mz = fk.fastsim_forces(
-            xi[k], eta[k], phi[k], a[k], b[k], N[k], mu[k], L1[k], L2[k], L3[k], nx, ny, 0
+            xi[k], eta[k], phi[k], a[k], b[k], N[k], mu[k], L1[k], L2[k], L3[k], nx, ny, bound
         )
         s += fx + fy + mz
     return s
@@ -218,12 +226,12 @@ def run(quick: bool = False) -> dict:
     n = 500 if quick else 20000
     P = _patches(n)
     args = [P[k] for k in ("xi", "eta", "phi", "a", "b", "N", "mu", "L1", "L2", "L3")]
-    _serial_fastsim(*args, 4, 4)  # compile the benchmark drivers before timing
+    _serial_fastsim(*args, 4, 4, BOUND)  # compile the benchmark drivers before timing
     per_patch = {}
     for grid in (10, 20, 40):
         m = n if grid <= 20 else n // 4
         sub = [x[:m] for x in args]
-        t = _best(lambda sub=sub, grid=grid: _serial_fastsim(*sub, grid, grid))
+        t = _best(lambda sub=sub, grid=grid: _serial_fastsim(*sub, grid, grid, BOUND))
         per_patch[grid] = t / m * 1e6
         goal = f"<= {GOAL_US_10:g} µs" if grid == 10 else None
         met = per_patch[grid] <= GOAL_US_10 if grid == 10 else None
@@ -232,7 +240,7 @@ def run(quick: bool = False) -> dict:
 
     small = _patches(n, scale=0.1)
     sargs = [small[k] for k in ("xi", "eta", "phi", "a", "b", "N", "mu", "L1", "L2", "L3")]
-    t = _best(lambda: _serial_fastsim(*sargs, 10, 10))
+    t = _best(lambda: _serial_fastsim(*sargs, 10, 10, BOUND))
     row("FASTSIM 10x10, one core, creepages x0.1 (mostly adhesion)", t / n * 1e6, "µs/patch")
 
     p = np.array([0.0, 1.0, 1.0])
