@@ -218,6 +218,10 @@ class ResultWriter:
         self.channels = dict(channels)
         self._names = list(self.channels)
         self._index = {n: i for i, n in enumerate(self._names)}
+        # the key order of the last sample checked and its columns: samples in the same
+        # order (a run's recorder always) skip the check and the per-name look-up
+        self._order: list[str] | None = None
+        self._columns = np.empty(0, dtype=np.intp)
         self._flush_every = int(flush_every)
         self._buffer = np.empty((self._flush_every, len(self._names)))
         self._n_buffered = 0
@@ -260,13 +264,15 @@ class ResultWriter:
         """Add one output sample: a value for every channel (missing or unknown names are
         an error, so that a layout change cannot go unnoticed)."""
         self._check_open()
-        if len(sample) != len(self._names) or any(k not in self._index for k in sample):
-            missing = [n for n in self._names if n not in sample]
-            unknown = [k for k in sample if k not in self._index]
-            raise ValueError(f"sample: missing channels {missing[:5]}, unknown {unknown[:5]}")
-        row = self._buffer[self._n_buffered]
-        for k, v in sample.items():
-            row[self._index[k]] = v
+        keys = list(sample)
+        if keys != self._order:  # a new order of the names: check them, find their columns
+            if len(sample) != len(self._names) or any(k not in self._index for k in sample):
+                missing = [n for n in self._names if n not in sample]
+                unknown = [k for k in sample if k not in self._index]
+                raise ValueError(f"sample: missing channels {missing[:5]}, unknown {unknown[:5]}")
+            self._order = keys
+            self._columns = np.array([self._index[k] for k in keys], dtype=np.intp)
+        self._buffer[self._n_buffered, self._columns] = list(sample.values())
         self._n_buffered += 1
         if self._n_buffered == self._flush_every:
             self.flush()

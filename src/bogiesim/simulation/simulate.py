@@ -201,49 +201,94 @@ def flange_angle_max(model: Model) -> float:
     return flange_face_angle(model.wheel, float(model.wr[0, WR_SSPLIT]))
 
 
-def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, float]:
-    """One output sample of the result layout from an evaluation of the right-hand side."""
-    y = ev.y
-    out: dict[str, float] = {
-        "time": ev.t,
-        "distance": float(ev.totals[K.G_S]),
-        "track/curvature": float(ev.totals[K.G_KAPPA]),
-        "track/cant": float(model.track.cant(ev.totals[K.G_S])),
-    }
-    lay = model.layout
-    bodies = lay.body_dofs(y)
-    bodies.update(lay.axlebox_dofs(y, model.topology.axlebox_semi_spacing))
-    for body, dofs in bodies.items():
-        for dof, val in dofs.items():
-            out[f"bodies/{body}/{dof}"] = val
-    parts = spin_parts(model.design)
-    mu_flange = model.par[K.P_MU_FLANGE]
-    for iw, ws in enumerate(model.wheelsets):
-        for part in parts:
-            out[f"spin/{ws}/{part}"] = float(y[model.layout.spin(iw, part)])
-        for js, side in enumerate(SIDES):
-            for jr, region in enumerate(REGIONS):
-                rec = ev.contacts[iw, js, jr]
-                for q, col in CONTACT_COLUMNS.items():
-                    out[f"contacts/{ws}/{side}/{region}/{q}"] = float(rec[col])
-            w = ev.wheels[iw, js]
-            Y, Q = float(w[K.W_Y]), float(w[K.W_Q])
-            in_flange = ev.contacts[iw, js, 1, K.C_N] > 0.0
-            beta = float(ev.contacts[iw, js, 1, K.C_GAMMA]) if in_flange else beta_max
-            out[f"criteria/{ws}/{side}/Y"] = Y
-            out[f"criteria/{ws}/{side}/Q"] = Q
-            out[f"criteria/{ws}/{side}/Y_Q"] = float(criteria.y_over_q(Y, Q))
-            out[f"criteria/{ws}/{side}/nadal_limit"] = float(criteria.nadal_limit(beta, mu_flange))
-            out[f"criteria/{ws}/{side}/wheel_lift"] = float(w[K.W_LIFT])
-        out[f"criteria/{ws}/angle_of_attack"] = float(ev.wheelsets[iw, K.S_AOA])
-        out[f"criteria/{ws}/track_shift_force"] = float(ev.wheelsets[iw, K.S_H])
-        out[f"criteria/{ws}/lateral_displacement"] = float(ev.wheelsets[iw, K.S_YREL])
-    out["criteria/running_resistance"] = float(ev.totals[K.G_RESIST])
-    out["criteria/friction_power"] = float(ev.totals[K.G_POWER])
-    out["criteria/tgamma"] = float(ev.contacts[..., K.C_TGAMMA].sum())
-    out.update(ride_accelerations(model, ev))
-    return out
+class SampleRecorder:
+    """The output samples of one model: :meth:`__call__` turns an evaluation of the
+    right-hand side into the result layout's values (name -> value). The channel names and
+    state indices are worked out once here, not per sample (the recorder's cost, issue 12)."""
 
+    def __init__(self, model: Model, beta_max: float):
+        self.model = model
+        self.beta_max = beta_max
+        self.mu_flange = float(model.par[K.P_MU_FLANGE])
+        lay, names = model.layout, model.wheelsets
+        self.spins = [
+            (f"spin/{ws}/{part}", lay.spin(iw, part))
+            for iw, ws in enumerate(names)
+            for part in spin_parts(model.design)
+        ]
+        # contacts[wheelset, side, region, column] flattened in this order
+        self.contact_cols = np.array(list(CONTACT_COLUMNS.values()))
+        self.contact_names = [
+            f"contacts/{ws}/{side}/{region}/{q}"
+            for ws in names
+            for side in SIDES
+            for region in REGIONS
+            for q in CONTACT_COLUMNS
+        ]
+        wheel_q = ("Y", "Q", "Y_Q", "nadal_limit", "wheel_lift")
+        self.wheel_names = [
+            tuple(f"criteria/{ws}/{side}/{q}" for q in wheel_q) for ws in names for side in SIDES
+        ]
+        self.wheelset_names = [
+            tuple(f"criteria/{ws}/{q}" for q in ("angle_of_attack", "track_shift_force",
+                                                 "lateral_displacement"))
+            for ws in names
+        ]  # fmt: skip
+
+    def __call__(self, ev: Evaluation) -> dict[str, float]:
+        model, y = self.model, ev.y
+        out: dict[str, float] = {
+            "time": ev.t,
+            "distance": float(ev.totals[K.G_S]),
+            "track/curvature": float(ev.totals[K.G_KAPPA]),
+            "track/cant": float(model.track.cant(ev.totals[K.G_S])),
+        }
+        lay = model.layout
+        bodies = lay.body_dofs(y)
+        bodies.update(lay.axlebox_dofs(y, model.topology.axlebox_semi_spacing))
+        for body, dofs in bodies.items():
+            for dof, val in dofs.items():
+                out[f"bodies/{body}/{dof}"] = val
+        for name, i in self.spins:
+            out[name] = float(y[i])
+        values = ev.contacts[..., self.contact_cols].ravel().tolist()
+        out.update(zip(self.contact_names, values, strict=True))
+        # every wheel at once ([wheelset, side] flattened as self.wheel_names)
+        Y, Q = ev.wheels[:, :, K.W_Y].ravel(), ev.wheels[:, :, K.W_Q].ravel()
+        flange = ev.contacts[:, :, 1]
+        beta = np.where(flange[..., K.C_N] > 0.0, flange[..., K.C_GAMMA], self.beta_max).ravel()
+        columns = zip(
+            Y.tolist(),
+            Q.tolist(),
+            criteria.y_over_q(Y, Q).tolist(),
+            criteria.nadal_limit(beta, self.mu_flange).tolist(),
+            ev.wheels[:, :, K.W_LIFT].ravel().tolist(),
+            strict=True,
+        )
+        for names, values in zip(self.wheel_names, columns, strict=True):
+            out.update(zip(names, values, strict=True))
+        for iw, (n_aoa, n_h, n_ylat) in enumerate(self.wheelset_names):
+            out[n_aoa] = float(ev.wheelsets[iw, K.S_AOA])
+            out[n_h] = float(ev.wheelsets[iw, K.S_H])
+            out[n_ylat] = float(ev.wheelsets[iw, K.S_YREL])
+        out["criteria/running_resistance"] = float(ev.totals[K.G_RESIST])
+        out["criteria/friction_power"] = float(ev.totals[K.G_POWER])
+        out["criteria/tgamma"] = float(ev.contacts[..., K.C_TGAMMA].sum())
+        out.update(ride_accelerations(model, ev))
+        return out
+
+
+def sample_channels(model: Model, ev: Evaluation, beta_max: float) -> dict[str, float]:
+    """One output sample of the result layout from an evaluation of the right-hand side
+    (:class:`SampleRecorder`; a run builds one recorder for all its samples)."""
+    return SampleRecorder(model, beta_max)(ev)
+
+
+#: Samples a run buffers between writes to its result file: h5py costs ~0.1-0.2 ms per
+#: dataset write whatever its length, i.e. ~50 ms per flush of the bogie's 227 channels;
+#: 1000 samples (5 s simulated at 5 ms) keep that near 1 % of a run (issue 12). A stop,
+#: Ctrl-C or error still writes the buffer (ResultWriter's clean close).
+RECORD_FLUSH_EVERY = 1000
 
 #: The derailment stop is located to this time [s] (brentq's xtol): at a lift rate of even
 #: 10 m/s the recorded lift is then within 1e-11 m of the limit.
@@ -659,13 +704,16 @@ def run_scenario(
             f"{model.topology.lead:g} m ahead)"
         )
     y0 = initial_state(model, rs.initial, start=rs.initial.start)
-    beta_max = flange_angle_max(model)
+    recorder = SampleRecorder(model, flange_angle_max(model))
     attrs = {
         "wheel_design": model.design.label,
         "speed_m_s": model.speed,
         "bogiesim_version": __version__,
     }
-    with ResultWriter(output, scenario.to_yaml(), result_channels(model), attrs=attrs) as w:
+    channels = result_channels(model)
+    with ResultWriter(
+        output, scenario.to_yaml(), channels, flush_every=RECORD_FLUSH_EVERY, attrs=attrs
+    ) as w:
         write_irregularities(w, model.track)
         write_vehicle_tables(w, model)
         result = simulate(
@@ -679,7 +727,7 @@ def run_scenario(
             output_interval=rs.output_interval,
             wheel_lift_stop=rs.wheel_lift_stop,
             lateral_stop=rs.lateral_stop,
-            on_sample=lambda ev: w.append(sample_channels(model, ev, beta_max)),
+            on_sample=lambda ev: w.append(recorder(ev)),
             progress=progress,
             budget=Budget.from_settings(rs.budget, "run.budget"),
         )
