@@ -157,8 +157,11 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
     sc = _scenario(normal)
     model = build_model(sc)
     y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
-    t_curve = (CURVE_FROM_M - sc.run.start_distance) / model.speed
+    # (quick: the first 0.1 s on the tangent, a smoke test, not the curve's figures)
+    t_curve = 0.0 if quick else (CURVE_FROM_M - sc.run.start_distance) / model.speed
     t_end = min(end_time(model, sc.run.end_time(model.track.length)), t_curve + 0.5)
+    if quick:
+        t_end = 0.1
     samples = []
     simulate(model, y0, t_end, method="DOPRI5", on_sample=samples.append)
     states = [(e.t, e.y) for e in samples if e.t >= t_curve][:: 2 if quick else 1]

@@ -1,8 +1,12 @@
-"""Integrator driver: scipy's ODE solvers on the bogie model, events, and the recorder.
+"""Integrator driver: the compiled DOPRI5 or scipy's ODE solvers on the model, events, and
+the recorder.
 
-:func:`simulate` steps one of ``scipy.integrate``'s solvers (the ``OdeSolver`` classes that
-``solve_ivp`` drives, used step by step so that the run streams its samples to the result
-file, shows progress and stops cleanly), samples the dense output at the output interval,
+:func:`simulate` runs the compiled Dormand-Prince 5(4) (``DOPRI5``, the default: scipy
+RK45's method in :mod:`bogiesim.simulation._dopri5_kernel`, in blocks of steps with no
+Python inside a block) or steps one of ``scipy.integrate``'s solvers (the ``OdeSolver``
+classes that ``solve_ivp`` drives, used step by step so that the run streams its samples to
+the result file, shows progress and stops cleanly), samples the dense output at the output
+interval,
 re-evaluates the right-hand side kernel there (:meth:`bogiesim.simulation.model.Model.evaluate`:
 what is recorded is what was integrated) and stops with a status:
 
@@ -16,7 +20,8 @@ what is recorded is what was integrated) and stops with a status:
   (``run.budget``: solver steps, wall time, or a stall of tiny steps from a chattering
   contact); the message names the limit, the wheel whose contact was switching between
   tread and flange and where, and the key to change;
-- ``interrupted``: Ctrl-C (KeyboardInterrupt) between two steps.
+- ``interrupted``: Ctrl-C (KeyboardInterrupt) between two steps (DOPRI5: between two
+  blocks, milliseconds apart).
 
 :func:`run_scenario` ties a scenario, the model and the result file together.
 """
