@@ -165,6 +165,23 @@ def test_writer_refuses_without_scenario(tmp_path):
     assert not list(tmp_path.iterdir())  # nothing was created
 
 
+def test_samples_in_any_key_order_land_in_their_channels(tmp_path):
+    """The writer remembers the key order of the last checked sample (issue 12: a run's
+    recorder always uses one); a sample in another order, or with a name missing after an
+    order was remembered, is still checked and placed by name."""
+    ch = {"time": "s", "distance": "m", "speed": "m/s"}
+    with ResultWriter(tmp_path / "o.h5", SCENARIO, ch, flush_every=2) as w:
+        w.append({"speed": 10.0, "time": 0.0, "distance": 5.0})
+        w.append({"speed": 11.0, "time": 0.1, "distance": 6.0})  # the remembered order
+        w.append({"distance": 7.0, "speed": 12.0, "time": 0.2})  # another order
+        with pytest.raises(ValueError, match="missing channels \\['distance'\\]"):
+            w.append({"speed": 13.0, "time": 0.3})
+    res = load_results(tmp_path / "o.h5")
+    np.testing.assert_array_equal(res.time, [0.0, 0.1, 0.2])
+    np.testing.assert_array_equal(res["distance"], [5.0, 6.0, 7.0])
+    np.testing.assert_array_equal(res["speed"], [10.0, 11.0, 12.0])
+
+
 def test_writer_checks_channels_and_samples(tmp_path):
     with pytest.raises(ValueError, match="time"):
         ResultWriter(tmp_path / "x.h5", SCENARIO, {"distance": "m"})
