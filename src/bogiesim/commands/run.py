@@ -102,12 +102,11 @@ def _terminate(signum, frame) -> None:
 
 
 def _compile(model) -> None:
-    """Compile the kernels a run calls first (the right-hand side, the rigid contact pose)."""
-    from bogiesim.contact._search_kernel import rigid_pose
+    """Compile the kernels a run calls first (the right-hand side, the rigid contact pose,
+    the compiled integrator's block loop), before any file is open."""
+    from bogiesim.sweep.worker import warm_up_model
 
-    model.evaluate(0.0, model.nominal_state())
-    w, r, wr = model.wheel, model.rail, model.wr
-    rigid_pose(w, r, wr[0], w, r, wr[1], 0.0, 0.0, 1e-10, 50)
+    warm_up_model(model)
 
 
 def _check_type(scenario, path: Path) -> None:
@@ -123,10 +122,10 @@ def _check_type(scenario, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from bogiesim._numba import compile_notice, exit_on_interrupt
     from bogiesim.scenario import load_scenario
-    from bogiesim.simulation import _rhs_kernel
     from bogiesim.simulation.model import build_model
     from bogiesim.simulation.results import FINISHED_STATUSES, load_results, result_destination
     from bogiesim.simulation.simulate import end_time, run_scenario
+    from bogiesim.sweep.worker import COLD_COMPILE_S, kernels
 
     scenario = load_scenario(args.scenario)  # validated before anything is written
     _check_type(scenario, args.scenario)
@@ -136,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         check_output_folder(figures, "--plot folder")
     model = build_model(scenario)
-    if compile_notice([_rhs_kernel.rhs_kernel], seconds=15):  # measured 12.5-15 s cold
+    if compile_notice(kernels("run"), seconds=COLD_COMPILE_S):
         with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
             _compile(model)
     t_end = end_time(model, scenario.run.end_time(model.track.length))

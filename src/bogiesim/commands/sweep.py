@@ -78,9 +78,9 @@ def run(args: argparse.Namespace) -> int:
 def _compile_first(kind: str) -> None:
     """On a cold numba cache, compile here once (one notice; Ctrl-C ends it at once)."""
     from bogiesim._numba import compile_notice, exit_on_interrupt
-    from bogiesim.sweep.worker import kernels, warm_up
+    from bogiesim.sweep.worker import COLD_COMPILE_S, kernels, warm_up
 
-    if compile_notice(kernels(kind), seconds=15):  # measured 12.5-15 s cold
+    if compile_notice(kernels(kind), seconds=COLD_COMPILE_S):
         with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
             warm_up(kind)
 

@@ -61,18 +61,35 @@ def warm_up(kind: str) -> float:
         rig = build_rig()
         rig.rhs(0.0, rig.nominal_state())
     elif kind == "run":
-        from bogiesim.contact._search_kernel import rigid_pose
         from bogiesim.resources import find_data_file
         from bogiesim.scenario import load_scenario
         from bogiesim.simulation.model import build_model
 
         model = build_model(load_scenario(find_data_file("straight_disturbance.yaml", "scenarios")))
-        model.evaluate(0.0, model.nominal_state())
-        w, r, wr = model.wheel, model.rail, model.wr
-        rigid_pose(w, r, wr[0], w, r, wr[1], 0.0, 0.0, 1e-10, 50)
+        warm_up_model(model)
     else:
         raise ValueError(f"unknown kind of case {kind!r}")
     return time.perf_counter() - t0
+
+
+#: seconds a cold numba cache takes to compile what a command calls first (the notice's
+#: estimate): 12.5-15 s measured before the compiled integrator, whose block loop adds about
+#: 15 s (measured 2026-12-15 on a loaded machine: a 3 m run cold 43 s with RK45, 58 s DOPRI5)
+COLD_COMPILE_S = 30
+
+
+def warm_up_model(model) -> None:
+    """Compile (or load) the kernels a run of ``model`` calls: the right-hand side, the rigid
+    contact pose and the compiled integrator's block loop (a 0.1 ms run from the nominal
+    state; its result is discarded)."""
+    from bogiesim.contact._search_kernel import rigid_pose
+    from bogiesim.simulation.simulate import simulate
+
+    y = model.nominal_state()
+    model.evaluate(0.0, y)
+    w, r, wr = model.wheel, model.rail, model.wr
+    rigid_pose(w, r, wr[0], w, r, wr[1], 0.0, 0.0, 1e-10, 50)
+    simulate(model, y, 1e-4, output_interval=5e-5)
 
 
 def kernels(kind: str) -> list:
@@ -81,9 +98,9 @@ def kernels(kind: str) -> list:
         from bogiesim.experiments import _rig_kernel
 
         return [_rig_kernel.rig_rhs]
-    from bogiesim.simulation import _rhs_kernel
+    from bogiesim.simulation import _dopri5_kernel, _rhs_kernel
 
-    return [_rhs_kernel.rhs_kernel]
+    return [_rhs_kernel.rhs_kernel, _dopri5_kernel.advance]
 
 
 def peak_memory() -> int:
