@@ -9,7 +9,9 @@ recorder's own column maps. When the right-hand side is reworked, this is the fi
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -191,3 +193,13 @@ def set_carbody_reference(model, reference: tuple[float, float, float]) -> None:
     """Set the car body's reference (as static_state leaves it; see carbody_reference)."""
     row = model.arrays.body_rows["carbody"]
     model.arrays.bodies["pose"][row, [DOF_Z, DOF_ROLL, DOF_PITCH]] = reference
+
+
+def regression_tool():
+    """tools/make_regression_references.py as a module: the one definition of what a
+    regression record holds and how it is read (tests/test_regression.py, test_dopri5.py)."""
+    path = Path(__file__).resolve().parents[1] / "tools" / "make_regression_references.py"
+    spec = importlib.util.spec_from_file_location("make_regression_references", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

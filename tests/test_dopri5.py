@@ -12,11 +12,11 @@ running resistance within 1 %.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from model_probe import regression_tool
 from scipy import integrate
 
 from bogiesim.scenario import load_scenario
@@ -24,14 +24,6 @@ from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation.simulate import initial_step, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _tool():
-    path = ROOT / "tools" / "make_regression_references.py"
-    spec = importlib.util.spec_from_file_location("make_regression_references", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_initial_step_is_scipys():
@@ -66,11 +58,11 @@ def _run(scenario, method: str, path: Path) -> dict:
     sc = dataclasses.replace(scenario, run=dataclasses.replace(scenario.run, solver=solver))
     result = run_scenario(sc, path)
     assert result.status == "completed", result.message
-    return _tool().read_record(path)
+    return regression_tool().read_record(path)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("path", _tool().run_scenarios(ROOT), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", regression_tool().run_scenarios(ROOT), ids=lambda p: p.stem)
 def test_dopri5_holds_to_scipy_rk45(path, tmp_path):
     scenario = load_scenario(path)  # its own contact (the default, kik_piotrowski) and tolerances
     ref = _run(scenario, "RK45", tmp_path / "rk45.h5")

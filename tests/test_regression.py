@@ -37,12 +37,12 @@ lateral displacement by 11 and the wheelsets' by 8.7 times the stored tolerance.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from model_probe import regression_tool
 
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation.simulate import run_scenario
@@ -51,24 +51,15 @@ ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = sorted((ROOT / "tests" / "data" / "regression").glob("*.npz"))
 
 
-def _tool():
-    """The reference tool (one definition of what a record holds and how it is read)."""
-    path = ROOT / "tools" / "make_regression_references.py"
-    spec = importlib.util.spec_from_file_location("make_regression_references", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_every_shipped_run_scenario_has_a_reference():
-    shipped = {p.stem for p in _tool().run_scenarios(ROOT)}
+    shipped = {p.stem for p in regression_tool().run_scenarios(ROOT)}
     assert shipped == {p.stem for p in REFERENCES}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("reference", REFERENCES, ids=lambda p: p.stem)
 def test_shipped_scenario_reproduces_its_reference(reference, tmp_path):
-    tool = _tool()
+    tool = regression_tool()
     ref = dict(np.load(reference))
     meta = json.loads(str(ref.pop("meta")))
     scenario = load_scenario(ROOT / "scenarios" / meta["scenario"])
