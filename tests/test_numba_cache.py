@@ -61,3 +61,44 @@ def test_numba_caches_into_the_digest_directory():
 
     assert numba.config.CACHE_DIR == str(_numba.kernel_cache_dir())
     assert hertz_from_penetration._cache._cache_path.startswith(numba.config.CACHE_DIR)
+
+
+def test_old_digest_directories_are_pruned_but_recent_ones_kept(tmp_path):
+    """Each kernel edit leaves a cache directory behind; pruning keeps the current one, the
+    two most recent old ones and any younger than a day (a running process may use it), and
+    touches nothing not named like a digest directory."""
+    import os
+
+    now = 1.0e9
+    day = _numba.MIN_CACHE_AGE_S
+    current = tmp_path / "numba-00000000000000aa"
+    ages = {"01": 0.1, "02": 2, "03": 3, "04": 4, "05": 0.5}  # days since last modified
+    for d in [current, *(tmp_path / f"numba-00000000000000{k}" for k in ages)]:
+        d.mkdir()
+        (d / "k.nbi").write_text("x")
+    for k, age in ages.items():
+        os.utime(tmp_path / f"numba-00000000000000{k}", (now - age * day,) * 2)
+    (tmp_path / "numba-notadigest").mkdir()
+    (tmp_path / "other").mkdir()
+    deleted = _numba.prune_old_kernel_caches(current, now=now)
+    # newest old ones: 01 (0.1 d) and 05 (0.5 d) kept; 02, 03, 04 are older than a day
+    assert sorted(d.name[-2:] for d in deleted) == ["02", "03", "04"]
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert left == ["numba-0000000000000001", "numba-0000000000000005",
+                    "numba-00000000000000aa", "numba-notadigest", "other"]  # fmt: skip
+    assert (current / "k.nbi").exists()
+
+
+def test_a_young_old_directory_beyond_the_kept_two_stays(tmp_path):
+    """Beyond the two most recent, a directory younger than MIN_CACHE_AGE_S is not deleted."""
+    import os
+
+    now = 1.0e9
+    current = tmp_path / "numba-0000000000000000"
+    current.mkdir()
+    for i, age_s in enumerate((10.0, 20.0, 30.0)):
+        d = tmp_path / f"numba-000000000000000{i + 1}"
+        d.mkdir()
+        os.utime(d, (now - age_s,) * 2)
+    assert _numba.prune_old_kernel_caches(current, now=now) == []
+    assert len(list(tmp_path.iterdir())) == 4

@@ -17,15 +17,19 @@ in) a function or constant of another file would keep its stale machine code aft
 changed. The caches therefore live in a directory named by the digest of every kernel source
 (:func:`kernel_cache_dir`, set as numba's cache directory at import, before any kernel is
 decorated): changed sources get a fresh directory, and a process still running old sources
-writes only into the old one.
+writes only into the old one. Directories of old digests are pruned at import
+(:func:`prune_old_kernel_caches`: the two most recent kept, none younger than a day deleted).
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import re
+import shutil
 import signal
 import sys
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -55,8 +59,7 @@ def kernel_cache_dir() -> Path:
     """numba's cache directory for kernels compiled from the sources as they are now:
     ``numba-<digest>`` (:func:`kernel_sources_digest`) under ``$NUMBA_CACHE_DIR`` if set,
     else under the package's ``__pycache__`` if it can be written, else under the user's
-    cache directory (``$XDG_CACHE_HOME`` or ``~/.cache``, ``bogiesim/``). Old digests'
-    directories are left alone (a running process may still use them; delete them by hand)."""
+    cache directory (``$XDG_CACHE_HOME`` or ``~/.cache``, ``bogiesim/``)."""
     name = f"numba-{kernel_sources_digest()[:16]}"
     if os.environ.get("NUMBA_CACHE_DIR"):
         return Path(os.environ["NUMBA_CACHE_DIR"]) / name
@@ -67,7 +70,45 @@ def kernel_cache_dir() -> Path:
     return user / "bogiesim" / name
 
 
+#: old digests' cache directories kept beside the current one, and the age below which none
+#: is deleted: a process started on older sources (a long sweep's worker) may still read and
+#: write its own directory, and numba fails if that vanishes under it
+KEEP_OLD_CACHES = 2
+MIN_CACHE_AGE_S = 86400.0
+
+
+def prune_old_kernel_caches(current: Path, now: float | None = None) -> list[Path]:
+    """Delete the cache directories of old kernel digests beside ``current``.
+
+    Each edit of a kernel source leaves a directory of several MB behind. Only directories
+    named like :func:`kernel_cache_dir`'s (``numba-`` and 16 hex digits) are touched: the
+    :data:`KEEP_OLD_CACHES` most recently modified stay, and of the rest only those not
+    modified for :data:`MIN_CACHE_AGE_S` go. Errors (a read-only or shared directory) are
+    ignored: pruning only saves space. Returns the directories deleted.
+    """
+    now = time.time() if now is None else now
+    try:
+        old = [
+            d
+            for d in current.parent.iterdir()
+            if d != current and d.is_dir() and re.fullmatch(r"numba-[0-9a-f]{16}", d.name)
+        ]
+        old.sort(key=lambda d: d.stat().st_mtime, reverse=True)
+    except OSError:
+        return []
+    deleted = []
+    for d in old[KEEP_OLD_CACHES:]:
+        try:
+            if now - d.stat().st_mtime >= MIN_CACHE_AGE_S:
+                shutil.rmtree(d)
+                deleted.append(d)
+        except OSError:
+            pass
+    return deleted
+
+
 numba.config.CACHE_DIR = str(kernel_cache_dir())
+prune_old_kernel_caches(Path(numba.config.CACHE_DIR))
 
 #: decorator for scalar/array kernels: ``@jit``
 jit = numba.njit(cache=True, nogil=True, error_model="numpy")
