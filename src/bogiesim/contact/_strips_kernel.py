@@ -116,6 +116,26 @@ def _subdivisions(dF, ds0, wfine):
 
 
 @jit_inline
+def _table_position(r, tab):
+    """(t, i, f) of the curvature ratio r = B/A > 0 on the grid of the kappa and shape-factor
+    tables (``strips.StripTables``, uniform in t = r/(1 + r)): node i and fraction f, or
+    i >= the last node beyond the grid (the tables share it, so a strip needing several of
+    them locates r once)."""
+    t = r / (1.0 + r)
+    x = t * tab.kscale
+    i = int(x)
+    return t, i, x - i
+
+
+@jit_inline
+def _kappa_at(t, i, f, tab):
+    """kappa at the table position (t, i, f) of :func:`_table_position` (see :func:`_kappa`)."""
+    if i >= tab.kappa.size - 1:
+        return tab.kappa[tab.kappa.size - 1] / math.sqrt(1.0 - t)
+    return (tab.kappa[i] + f * (tab.kappa[i + 1] - tab.kappa[i])) / math.sqrt(1.0 - t)
+
+
+@jit_inline
 def _kappa(A, B, tab):
     """kappa = p0 / (a A E*) [-] of the Hertz ellipse with curvature constants A > 0 and B.
 
@@ -126,14 +146,8 @@ def _kappa(A, B, tab):
     """
     if not B > 0.0:
         return 1.0
-    r = B / A
-    t = r / (1.0 + r)
-    x = t * tab.kscale
-    i = int(x)
-    if i >= tab.kappa.size - 1:
-        return tab.kappa[tab.kappa.size - 1] / math.sqrt(1.0 - t)
-    f = x - i
-    return (tab.kappa[i] + f * (tab.kappa[i + 1] - tab.kappa[i])) / math.sqrt(1.0 - t)
+    t, i, f = _table_position(B / A, tab)
+    return _kappa_at(t, i, f, tab)
 
 
 @jit_inline
@@ -212,7 +226,7 @@ def _strip_row(wheel, rail, wr, s, h, ev, cr, sr, cy, sy, tab, rows, k):
     rows[k, S_W] = h * wn
     rows[k, S_A] = A
     rows[k, S_B] = B
-    rows[k, S_KAPPA] = _kappa(A, B, tab)
+    rows[k, S_KAPPA] = 0.0  # set by the normal model (local_strips: only once)
     rows[k, S_Q] = 0.0
     rows[k, S_L] = 0.0
     rows[k, S_U] = 0.0
@@ -253,7 +267,8 @@ def _no_overlap(g1, g2, slope, length):
     """Whether a piece of the trace line of ``length`` [m] with end gaps g1, g2 [m] cannot
     overlap: its gap curves at most GAP_CURVATURE (1 + F'^2)^1.5 (``slope`` the largest
     |F'| known on it), so its minimum is above min(g1, g2) - that / 8 * length^2."""
-    w3 = (1.0 + slope * slope) ** 1.5
+    w = 1.0 + slope * slope
+    w3 = w * math.sqrt(w)
     return min(g1, g2) > 0.125 * GAP_CURVATURE * w3 * length * length
 
 
@@ -298,7 +313,8 @@ def _scan_strips(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, 
         if sa_ > s_split:
             tread_gap = min(tread_gap, ga, gb)
         slope = max(abs(dFa), abs(dFb))
-        w3 = (1.0 + slope * slope) ** 1.5
+        w = 1.0 + slope * slope
+        w3 = w * math.sqrt(w)
         if min(ga, gb) > 0.125 * GAP_CURVATURE * w3 * big * big:
             continue
         if tests:
@@ -559,6 +575,8 @@ def solve_strips(rows, n, estar, tab):
     farther apart do not interact at all, so the groups are exact); each group is solved by
     :func:`_solve_group`. Writes ``S_Q, S_L, S_U``; returns the largest iteration count.
     """
+    for k in range(n):
+        rows[k, S_KAPPA] = _kappa(rows[k, S_A], rows[k, S_B], tab)
     itmax = 0
     i0 = 0
     while i0 < n:
@@ -586,6 +604,18 @@ def solve_strips(rows, n, estar, tab):
 
 
 @jit_inline
+def _shape_factors_at(i, f, tab):
+    """(1/beta1, 1/alpha1) at the table position (i, f) of :func:`_table_position`."""
+    last = tab.eps.size - 1
+    if i >= last:
+        return tab.eps[last], tab.slo[last]
+    return (
+        tab.eps[i] + f * (tab.eps[i + 1] - tab.eps[i]),
+        tab.slo[i] + f * (tab.slo[i + 1] - tab.slo[i]),
+    )
+
+
+@jit_inline
 def _shape_factors(r, tab):
     """(1/beta1, 1/alpha1) of the Hertz ellipse with B/A = r > 0 (``strips.StripTables``).
 
@@ -594,17 +624,8 @@ def _shape_factors(r, tab):
     is (1 - 1/beta1) delta. Both in (0, 1]: 1/beta1 -> 1 and 1/alpha1 -> 0 for a line
     contact (r -> 0), 1/2 and 1/2 for a circle.
     """
-    t = r / (1.0 + r)
-    x = t * tab.kscale
-    i = int(x)
-    last = tab.eps.size - 1
-    if i >= last:
-        return tab.eps[last], tab.slo[last]
-    f = x - i
-    return (
-        tab.eps[i] + f * (tab.eps[i + 1] - tab.eps[i]),
-        tab.slo[i] + f * (tab.slo[i + 1] - tab.slo[i]),
-    )
+    _t, i, f = _table_position(r, tab)
+    return _shape_factors_at(i, f, tab)
 
 
 #: floor of a strip's curvature along the rolling direction, as a fraction of the wheel's
@@ -664,6 +685,8 @@ def local_strips(rows, n, estar, tab):
         else:
             reach[k] = REACH_MAX
     if not dmax > 0.0:
+        for k in range(n):
+            rows[k, S_KAPPA] = _kappa(rows[k, S_A], rows[k, S_B], tab)
         return 0
     # blocks of strips: their largest overlap, reach and smallest A, for the pruning
     nb = (n + _BLOCK - 1) // _BLOCK
@@ -675,9 +698,12 @@ def local_strips(rows, n, estar, tab):
         bd[b] = max(bd[b], rows[k, F_PEN])
         bl[b] = max(bl[b], reach[k])
         ba[b] = min(ba[b], rows[k, S_A])
+    ref_prev = -1.0  # the reference of the last width computed, and that half width
+    h = 0.0
     for j in range(n):
         dj = rows[j, F_PEN]
         if not dj > 0.0:
+            rows[j, S_KAPPA] = _kappa(rows[j, S_A], rows[j, S_B], tab)
             continue
         ref = dj
         for b in range(nb):
@@ -702,25 +728,30 @@ def local_strips(rows, n, estar, tab):
                 v = dk - (rows[k, S_A] * D * D if D > 0.0 else 0.0)
                 if v > ref:
                     ref = v
-        # the floor of the lateral curvature from the width at half the reference
-        half = 0.5 * ref
-        acc = 0.0
-        for b in range(nb):
-            if bd[b] <= half:
-                continue
-            for k in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-                v = rows[k, F_PEN] - half
-                if v > 0.0:
-                    acc += rows[k, S_W] * v
-        h = 1.5 * acc / ref
+        # the floor of the lateral curvature from the width at half the reference (a
+        # function of the reference alone: the strips of one patch share it, computed once)
+        if ref != ref_prev:
+            half = 0.5 * ref
+            acc = 0.0
+            for b in range(nb):
+                if bd[b] <= half:
+                    continue
+                for k in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
+                    v = rows[k, F_PEN] - half
+                    if v > 0.0:
+                        acc += rows[k, S_W] * v
+            h = 1.5 * acc / ref
+            ref_prev = ref
         A = rows[j, S_A]
         B = max(rows[j, S_B], 0.25 * ref / (h * h))  # half of the parabola's 0.5 ref / h^2
-        e1, s1 = _shape_factors(B / A, tab)
+        t, i, f = _table_position(B / A, tab)  # B > 0 here: kappa's table too
+        e1, s1 = _shape_factors_at(i, f, tab)
         v = dj - (1.0 - e1) * ref
-        if v <= 0.0:
+        if v <= 0.0:  # unloaded: the strip's own kappa (of its unfloored B)
+            rows[j, S_KAPPA] = _kappa(A, rows[j, S_B], tab)
             continue
         L = math.sqrt(s1 * v / (e1 * A))
-        kap = _kappa(A, B, tab)
+        kap = _kappa_at(t, i, f, tab)
         rows[j, S_KAPPA] = kap
         rows[j, S_L] = L
         rows[j, S_Q] = 0.5 * math.pi * kap * A * estar * L * L
