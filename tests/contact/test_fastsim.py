@@ -13,6 +13,14 @@ import numpy as np
 import pytest
 
 from bogiesim.contact import fastsim, kalker_coefficients, linear
+from bogiesim.contact._fastsim_kernel import (
+    NSF,
+    SF_FX,
+    SF_MZ,
+    put_strip,
+    strip_forces,
+    strips_forces,
+)
 
 G, NU = 82e9, 0.28
 A, B, N, MU = 6e-3, 4e-3, 1e4, 0.3
@@ -205,6 +213,35 @@ def test_mirrored_strip_sweep_equals_one_strip_at_a_time(ny, bound):
     fld = fastsim(*c, A, B, N, MU, nx=9, ny=ny, bound=bound, return_field=True)
     # the same sum in another order: round-off
     np.testing.assert_allclose(fld[:3], tot, rtol=1e-12, atol=1e-12 * MUN)
+
+
+@pytest.mark.parametrize("nx", [1, 4, 10])
+def test_strips_swept_in_pairs_equal_one_strip_at_a_time(nx):
+    # strips_forces sweeps neighbouring strips of one bound two at a time
+    # (strip_forces_pair) for speed; each recursion keeps strip_forces' operations in their
+    # order (no fastmath), so the forces must be bit for bit those of strip_forces alone.
+    # Strips from adhesion to full slip (creepages 1e-6 to 1e-1, spin to 20 1/m; at nx = 10
+    # one strip in adhesion, 7 in partial and 14 in full slip, seen with strip_field), both
+    # bounds in runs and alternating (unpaired neighbours), one unloaded strip, odd count.
+    rng = np.random.default_rng(12)
+    m = 23
+    bounds = [0] * 9 + [1] * 6 + [0, 1, 0, 1, 1, 0, 1, 0]
+    sf = np.zeros((m, NSF + 2))  # columns past NSF are the caller's: left alone
+    sf[:, NSF:] = 7.0
+    strips = []
+    for k in range(m):
+        xi, eta = 10.0 ** rng.uniform(-6, -1, 2) * rng.choice([-1, 1], 2)
+        phi = rng.uniform(-20, 20)
+        L = 0.0 if k == 5 else rng.uniform(1e-3, 8e-3)
+        q = rng.uniform(1e8, 1.5e9)
+        fl = 10.0 ** rng.uniform(-14.5, -12.5, 3)  # Kalker's L_i of mm patches [m/Pa]
+        args = (xi, eta, phi, L, q, rng.uniform(3e-4, 1.5e-3), 0.3, *fl)
+        strips.append(args)
+        put_strip(sf, k, *args, bounds[k])
+    strips_forces(sf, m, nx)
+    for k, args in enumerate(strips):
+        assert tuple(sf[k, SF_FX : SF_MZ + 1]) == strip_forces(*args, nx, bounds[k])
+    assert np.all(sf[:, NSF:] == 7.0)
 
 
 def test_arrays_broadcast_like_scalars():

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 
-from bogiesim._numba import jit
+from bogiesim._numba import jit, jit_inline
 
 PARABOLIC = 0
 ELLIPTIC = 1
@@ -349,6 +349,128 @@ def strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, bound):
         xc -= dx
     dA = dx * width
     return sx * dA, sy * dA, sxy * dA
+
+
+@jit
+def strip_forces_pair(xi, eta, phi, L, q, width, mu, L1, L2, L3, xi_, eta_, phi_, L_, q_,
+                      width_, mu_, L1_, L2_, L3_, nx, bound):  # fmt: skip
+    """:func:`strip_forces` of two strips at once (the second's inputs with a trailing ``_``;
+    the same ``nx`` and ``bound``): ``(Fx, Fy, Mz, Fx_, Fy_, Mz_)``, each bit for bit what
+    :func:`strip_forces` gives for that strip alone.
+
+    The two recursions are independent and swept in one loop, each with exactly the
+    operations of :func:`strip_forces` in the same order (no fastmath: the compiler reorders
+    no floating-point operation). A strip's recursion is a chain of dependent steps (in slip
+    a square root and a division per element); two chains in one loop let the processor
+    overlap their latencies, as :func:`fastsim_forces` does with the strips at y and -y.
+    """
+    if not (L > 0.0 and q > 0.0 and L_ > 0.0 and q_ > 0.0):
+        fx, fy, mz = strip_forces(xi, eta, phi, L, q, width, mu, L1, L2, L3, nx, bound)
+        fx_, fy_, mz_ = strip_forces(xi_, eta_, phi_, L_, q_, width_, mu_, L1_, L2_, L3_, nx,
+                                     bound)  # fmt: skip
+        return fx, fy, mz, fx_, fy_, mz_
+    k1, k2, k3 = xi / L1, eta / L2, phi / L3
+    k1_, k2_, k3_ = xi_ / L1_, eta_ / L2_, phi_ / L3_
+    dx = 2.0 * L / nx
+    dx_ = 2.0 * L_ / nx
+    if bound == PARABOLIC:
+        c = mu * 3.0 * math.pi * q / 8.0
+        c_ = mu_ * 3.0 * math.pi * q_ / 8.0
+    else:
+        c = mu * q
+        c_ = mu_ * q_
+    px = py = sx = sy = sxy = 0.0
+    px_ = py_ = sx_ = sy_ = sxy_ = 0.0
+    h = 0.5 * dx
+    xc = L - h
+    xmid = L - 0.5 * h
+    h_ = 0.5 * dx_
+    xc_ = L_ - h_
+    xmid_ = L_ - 0.5 * h_
+    for i in range(nx):
+        px -= h * k1
+        py -= h * (k2 + k3 * xmid)
+        px_ -= h_ * k1_
+        py_ -= h_ * (k2_ + k3_ * xmid_)
+        t = 1.0 - (2.0 * i + 1.0) / nx
+        u = 1.0 - t * t
+        if bound == PARABOLIC:
+            g = c * u
+            g_ = c_ * u
+        else:
+            ru = math.sqrt(u)
+            g = c * ru
+            g_ = c_ * ru
+        tt = px * px + py * py
+        if tt > g * g:
+            sc = g / math.sqrt(tt)
+            px *= sc
+            py *= sc
+        tt_ = px_ * px_ + py_ * py_
+        if tt_ > g_ * g_:
+            sc_ = g_ / math.sqrt(tt_)
+            px_ *= sc_
+            py_ *= sc_
+        sx += px
+        sy += py
+        sxy += xc * py
+        sx_ += px_
+        sy_ += py_
+        sxy_ += xc_ * py_
+        h = dx
+        xmid = xc - 0.5 * dx
+        xc -= dx
+        h_ = dx_
+        xmid_ = xc_ - 0.5 * dx_
+        xc_ -= dx_
+    dA = dx * width
+    dA_ = dx_ * width_
+    return sx * dA, sy * dA, sxy * dA, sx_ * dA_, sy_ * dA_, sxy_ * dA_
+
+
+#: columns of the strip table of :func:`strips_forces`: FASTSIM's inputs of
+#: :func:`strip_forces` (``SF_BOUND`` the traction bound as a float), then its outputs
+SF_XI, SF_ETA, SF_PHI, SF_L, SF_Q, SF_W, SF_MU, SF_L1, SF_L2, SF_L3, SF_BOUND = range(11)
+SF_FX, SF_FY, SF_MZ = 11, 12, 13
+NSF = 14
+
+
+@jit_inline
+def put_strip(sf, m, xi, eta, phi, L, q, width, mu, L1, L2, L3, bound):
+    """Row ``m`` of the strip table ``sf`` of :func:`strips_forces`: the inputs of
+    :func:`strip_forces` (indexed, not a row view: numba reference-counts views)."""
+    sf[m, SF_XI], sf[m, SF_ETA], sf[m, SF_PHI] = xi, eta, phi
+    sf[m, SF_L], sf[m, SF_Q], sf[m, SF_W], sf[m, SF_MU] = L, q, width, mu
+    sf[m, SF_L1], sf[m, SF_L2], sf[m, SF_L3] = L1, L2, L3
+    sf[m, SF_BOUND] = bound
+
+
+@jit
+def strips_forces(sf, m, nx):
+    """:func:`strip_forces` of the strips ``sf[:m]`` (columns ``SF_*``, at least NSF; the
+    rest are the caller's), written to ``SF_FX, SF_FY, SF_MZ``: neighbours with the same
+    bound two at a time (:func:`strip_forces_pair`), bit for bit the single-strip forces."""
+    k = 0
+    while k < m:
+        bound = int(sf[k, SF_BOUND])
+        if k + 1 < m and sf[k + 1, SF_BOUND] == sf[k, SF_BOUND]:
+            j = k + 1
+            fx, fy, mz, fx_, fy_, mz_ = strip_forces_pair(
+                sf[k, SF_XI], sf[k, SF_ETA], sf[k, SF_PHI], sf[k, SF_L], sf[k, SF_Q],
+                sf[k, SF_W], sf[k, SF_MU], sf[k, SF_L1], sf[k, SF_L2], sf[k, SF_L3],
+                sf[j, SF_XI], sf[j, SF_ETA], sf[j, SF_PHI], sf[j, SF_L], sf[j, SF_Q],
+                sf[j, SF_W], sf[j, SF_MU], sf[j, SF_L1], sf[j, SF_L2], sf[j, SF_L3], nx, bound,
+            )  # fmt: skip
+            sf[j, SF_FX], sf[j, SF_FY], sf[j, SF_MZ] = fx_, fy_, mz_
+            step = 2
+        else:
+            fx, fy, mz = strip_forces(
+                sf[k, SF_XI], sf[k, SF_ETA], sf[k, SF_PHI], sf[k, SF_L], sf[k, SF_Q],
+                sf[k, SF_W], sf[k, SF_MU], sf[k, SF_L1], sf[k, SF_L2], sf[k, SF_L3], nx, bound,
+            )  # fmt: skip
+            step = 1
+        sf[k, SF_FX], sf[k, SF_FY], sf[k, SF_MZ] = fx, fy, mz
+        k += step
 
 
 @jit

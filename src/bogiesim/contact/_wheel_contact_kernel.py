@@ -23,11 +23,17 @@ import numpy as np
 from bogiesim._numba import jit, jit_inline
 from bogiesim.contact._creep_kernel import FASTSIM, creep_forces
 from bogiesim.contact._fastsim_kernel import (
+    NSF,
+    SF_FX,
+    SF_FY,
+    SF_MZ,
     THREE,
     blended_flexibilities,
     flexibilities,
     flexibility_constants,
+    put_strip,
     strip_forces,
+    strips_forces,
 )
 from bogiesim.contact._hertz_kernel import hertz_from_penetration
 from bogiesim.contact._kalker_kernel import kalker_coefficients
@@ -542,11 +548,15 @@ def strip_slips(
 def strip_creep(rows, n, Qd, st, aeq, beq, neq, V, kap, cpar, ktable, creep_p):
     """Per loaded strip: creepages at its centre, FASTSIM along it (the other creep models
     act on whole pieces, in :func:`strip_wheel_contact`), its total force, spin moment and
-    friction power (``st`` columns ST_FX..ST_POWER)."""
+    friction power (``st`` columns ST_FX..ST_POWER). FASTSIM's recursions run two strips at
+    a time (``_fastsim_kernel.strips_forces``: the same forces bit for bit, in less time)."""
     gmod = cpar[CP_GMOD]
     nu = cpar[CP_NU]
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_STRIP_NX])  # FASTSIM elements along each strip
+    # per loaded strip: FASTSIM's inputs and forces (SF_*), then its index and plane axes
+    sf = np.empty((n, NSF + 7))
+    m = 0
     a_prev = b_prev = n_prev = -1.0
     reg_prev = -1
     c11 = c22 = c23 = 0.0
@@ -574,8 +584,11 @@ def strip_creep(rows, n, Qd, st, aeq, beq, neq, V, kap, cpar, ktable, creep_p):
         xi = (dvx * t1x + dvy * t1y + dvz * t1z) / V
         eta = (dvx * t2x + dvy * t2y + dvz * t2z) / V
         phi = (wxr * nx_ + wyr * ny_ + (wzr + V * kap) * nz_) / V
-        Nj = Qd[j] * rows[j, S_W]
-        fx = fy = mz = 0.0
+        st[j, 7], st[j, 8], st[j, 9] = xi, eta, phi
+        sf[m, NSF] = j
+        sf[m, NSF + 1], sf[m, NSF + 2], sf[m, NSF + 3] = t1x, t1y, t1z
+        sf[m, NSF + 4], sf[m, NSF + 5], sf[m, NSF + 6] = t2x, t2y, t2z
+        sf[m, SF_FX] = sf[m, SF_FY] = sf[m, SF_MZ] = 0.0
         if model == FASTSIM:
             mu = cpar[CP_MU_TREAD] if reg == 0 else cpar[CP_MU_FLANGE]
             if int(creep_p[reg, 2]) == THREE:
@@ -583,26 +596,22 @@ def strip_creep(rows, n, Qd, st, aeq, beq, neq, V, kap, cpar, ktable, creep_p):
             else:
                 f1, f2, f3 = blended_flexibilities(xi, eta, phi, aeq[j], L1, L2, L3, c, sat2)
             q = 2.0 * Qd[j] / (math.pi * rows[j, S_L])
-            fx, fy, mz = strip_forces(
-                xi,
-                eta,
-                phi,
-                rows[j, S_L],
-                q,
-                rows[j, S_W],
-                mu,
-                f1,
-                f2,
-                f3,
-                nx,
-                int(creep_p[reg, 0]),
-            )
-        st[j, 3] = Nj * nx_ + fx * t1x + fy * t2x
-        st[j, 4] = Nj * ny_ + fx * t1y + fy * t2y
-        st[j, 5] = Nj * nz_ + fx * t1z + fy * t2z
+            put_strip(sf, m, xi, eta, phi, rows[j, S_L], q, rows[j, S_W], mu, f1, f2, f3,
+                      int(creep_p[reg, 0]))  # fmt: skip
+        m += 1
+    if model == FASTSIM:
+        strips_forces(sf, m, nx)
+    for i in range(m):
+        j = int(sf[i, NSF])
+        t1x, t1y, t1z = sf[i, NSF + 1], sf[i, NSF + 2], sf[i, NSF + 3]
+        t2x, t2y, t2z = sf[i, NSF + 4], sf[i, NSF + 5], sf[i, NSF + 6]
+        fx, fy, mz = sf[i, SF_FX], sf[i, SF_FY], sf[i, SF_MZ]
+        Nj = Qd[j] * rows[j, S_W]
+        st[j, 3] = Nj * rows[j, F_NX] + fx * t1x + fy * t2x
+        st[j, 4] = Nj * rows[j, F_NY] + fx * t1y + fy * t2y
+        st[j, 5] = Nj * rows[j, F_NZ] + fx * t1z + fy * t2z
         st[j, 6] = mz
-        st[j, 7], st[j, 8], st[j, 9] = xi, eta, phi
-        st[j, 10] = -V * (fx * xi + fy * eta + mz * phi)
+        st[j, 10] = -V * (fx * st[j, 7] + fy * st[j, 8] + mz * st[j, 9])
 
 
 #: size of the work array of strip_wheel_contact: rows, Qd, st, aeq, beq, neq, pieces
