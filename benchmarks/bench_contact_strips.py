@@ -58,8 +58,10 @@ from bogiesim.contact.wheel import position_for_load, rigid_position
 
 RESULT = "contact_strips"
 ROOT = Path(__file__).resolve().parents[1]
-#: main before issue 12's strip-kernel work (the compiled DOPRI5 already the default)
-BASELINE_COMMIT = "e90b022"
+#: the tree the before/after compares with: main before the strip-kernel round of
+#: 2026-12-15 afternoon (pow-free scan bound, shared table positions, FASTSIM two strips at a
+#: time); e90b022 (before issue 12's first strip-kernel stage) is in benchmarks/README.md
+BASELINE_COMMIT = "c4761b3"
 POSES = {"centred": (0.0, 0.0), "tread": (3e-3, 7.2e-3), "root": (5.6e-3, 0.0),
          "flange": (6.6e-3, 15e-3)}  # fmt: skip
 LOAD = 65e3  # [N]

@@ -153,7 +153,8 @@ def _kappa(A, B, tab):
 @jit_inline
 def _strip_row(wheel, rail, wr, s, h, ev, cr, sr, cy, sy, tab, rows, k):
     """Fill strip row ``rows[k]`` (``F_*`` at the trace-line point of ``s``, then ``S_W, S_A,
-    S_B, S_KAPPA``) for a strip of s-width ``h`` (indexed, not passed as a row view: a view
+    S_B``; ``S_KAPPA`` is left to the normal model, which needs it only where a strip carries
+    load with local_strips) for a strip of s-width ``h`` (indexed, not passed as a row view: a view
     per strip costs its reference counting, measured); the same quantities as the contact search's
     ``_fill_point`` (normal, curvatures, penetration along the normal), plus the gap
     curvature constants with yaw.
@@ -226,7 +227,7 @@ def _strip_row(wheel, rail, wr, s, h, ev, cr, sr, cy, sy, tab, rows, k):
     rows[k, S_W] = h * wn
     rows[k, S_A] = A
     rows[k, S_B] = B
-    rows[k, S_KAPPA] = 0.0  # set by the normal model (local_strips: only once)
+    rows[k, S_KAPPA] = 0.0  # set by the normal model
     rows[k, S_Q] = 0.0
     rows[k, S_L] = 0.0
     rows[k, S_U] = 0.0
@@ -573,7 +574,7 @@ def solve_strips(rows, n, estar, tab):
 
     Strips are split into groups whose members lie within TAPER_D1 of the next (strips
     farther apart do not interact at all, so the groups are exact); each group is solved by
-    :func:`_solve_group`. Writes ``S_Q, S_L, S_U``; returns the largest iteration count.
+    :func:`_solve_group`. Writes ``S_KAPPA, S_Q, S_L, S_U``; returns the largest iteration count.
     """
     for k in range(n):
         rows[k, S_KAPPA] = _kappa(rows[k, S_A], rows[k, S_B], tab)
@@ -642,6 +643,7 @@ _BLOCK = 8
 @jit
 def local_strips(rows, n, estar, tab):
     """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``; returns 0.
+    (S_KAPPA: kappa of the floored curvature where a strip carries load, else of its own.)
 
     Every strip is the slice of the Hertz ellipse of its own curvature constants (A, B) at a
     reference penetration delta_ref, as in ANALYN (Sichani, Enblom & Berg, Vehicle System
