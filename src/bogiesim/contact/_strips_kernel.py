@@ -268,6 +268,10 @@ def _no_overlap(g1, g2, slope, length):
     """Whether a piece of the trace line of ``length`` [m] with end gaps g1, g2 [m] cannot
     overlap: its gap curves at most GAP_CURVATURE (1 + F'^2)^1.5 (``slope`` the largest
     |F'| known on it), so its minimum is above min(g1, g2) - that / 8 * length^2."""
+    # w^1.5 as w sqrt(w), not w ** 1.5: pow cost 0.6 us per wheel in these tests (measured);
+    # the two can differ in the last bit, which moves the test only where min(g1, g2) ties
+    # the bound to an ulp: the rows are the same either way (the bound is conservative),
+    # only a positive tread_gap could differ there (same on every recorded pose and run)
     w = 1.0 + slope * slope
     w3 = w * math.sqrt(w)
     return min(g1, g2) > 0.125 * GAP_CURVATURE * w3 * length * length
@@ -315,7 +319,7 @@ def _scan_strips(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, 
             tread_gap = min(tread_gap, ga, gb)
         slope = max(abs(dFa), abs(dFb))
         w = 1.0 + slope * slope
-        w3 = w * math.sqrt(w)
+        w3 = w * math.sqrt(w)  # as in _no_overlap
         if min(ga, gb) > 0.125 * GAP_CURVATURE * w3 * big * big:
             continue
         if tests:
