@@ -268,7 +268,7 @@ def _no_overlap(g1, g2, slope, length):
     """Whether a piece of the trace line of ``length`` [m] with end gaps g1, g2 [m] cannot
     overlap: its gap curves at most GAP_CURVATURE (1 + F'^2)^1.5 (``slope`` the largest
     |F'| known on it), so its minimum is above min(g1, g2) - that / 8 * length^2."""
-    # w^1.5 as w sqrt(w), not w ** 1.5: pow cost 0.6 us per wheel in these tests (measured);
+    # w^1.5 as w sqrt(w), not w ** 1.5: pow cost 0.6 us per wheel on curve_R250 (measured);
     # the two can differ in the last bit, which moves the test only where min(g1, g2) ties
     # the bound to an ulp: the rows are the same either way (the bound is conservative),
     # only a positive tread_gap could differ there (same on every recorded pose and run)
