@@ -1,13 +1,15 @@
-"""The compiled integrator against scipy's RK45, and where a right-hand-side call's time goes.
+"""The compiled integrators against scipy's RK45, and where a right-hand-side call's time goes.
 
 ``run()`` on ``scenarios/curve_R250.yaml`` (the default contact, and the same with
 ``contact.normal: hertz``), in one process:
 
-- the real-time factor (simulated / wall seconds) of the whole run with ``DOPRI5`` (the
-  compiled Dormand-Prince 5(4), no Python per step) and with scipy's ``RK45`` at the
-  scenario's tolerances, the recorder's samples evaluated but not written (``simulate``);
-  repeats interleaved (DOPRI5, RK45, DOPRI5, ...) so that the machine's load hits both
-  alike; min and median, and the ratio of the medians;
+- the real-time factor (simulated / wall seconds) of the whole run with the default
+  ``BS23`` (the compiled Bogacki-Shampine 3(2) with PI step control), with ``DOPRI5`` (the
+  compiled Dormand-Prince 5(4) with scipy's control, the default before) and with scipy's
+  ``RK45`` at the scenario's tolerances, the recorder's samples evaluated but not written
+  (``simulate``); repeats interleaved (BS23, DOPRI5, RK45, BS23, ...) so that the machine's
+  load hits all alike; min and median, the ratios of the medians, and each method's
+  right-hand-side calls (the step count is the machine-independent part of the speed);
 - the per-part cost of one right-hand-side call [µs], each part timed inside a jitted loop
   over the wheel poses of the run's samples in the curve (no Python between calls): the
   whole kernel, the four wheel contacts (``wheel_contact``), of them the geometry
@@ -213,8 +215,13 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
     return parts
 
 
+#: (name, method, step control) of the runs timed against each other
+RUNS = (("BS23", "BS23", "pi"), ("DOPRI5", "DOPRI5", "standard"), ("RK45", "RK45", "standard"))
+
+
 def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str, list[float]]:
-    """Real-time factor of the whole run by method, repeats interleaved."""
+    """Real-time factor of the whole run by method, repeats interleaved; ``<name> rhs
+    calls`` each run's right-hand-side calls."""
     sc = _scenario(normal)
     model = build_model(sc)
     y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
@@ -224,13 +231,15 @@ def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str
     solver = sc.run.solver
     opts = {"rtol": solver.rtol, "atol": solver.atol, "max_step": solver.max_step,
             "output_interval": sc.run.output_interval}  # fmt: skip
-    simulate(model, y0, 0.01, method="DOPRI5", **opts)  # compiled before timing
-    out = {"DOPRI5": [], "RK45": [], "RK45 wall per rhs evaluation": []}
+    for _name, method, control in RUNS[:2]:  # compiled before timing
+        simulate(model, y0, 0.01, method=method, step_control=control, **opts)
+    out = {"RK45 wall per rhs evaluation": []}
     for _ in range(repeats):
-        for method in ("DOPRI5", "RK45"):
-            r = simulate(model, y0, t_end, method=method, **opts)
+        for name, method, control in RUNS:
+            r = simulate(model, y0, t_end, method=method, step_control=control, **opts)
             assert r.status == "completed", r.message
-            out[method].append(r.stats["real_time_factor"])
+            out.setdefault(name, []).append(r.stats["real_time_factor"])
+            out.setdefault(f"{name} rhs calls", []).append(r.stats["nfev"])
             if method == "RK45":
                 out["RK45 wall per rhs evaluation"].append(
                     r.stats["wall_time_s"] / r.stats["nfev"] * 1e6
@@ -307,11 +316,15 @@ def run(quick: bool = False) -> dict:
     for normal in (None, "hertz"):
         label = "default contact" if normal is None else f"normal: {normal}"
         rtf = real_time_factors(normal, repeats, quick)
-        ratio = statistics.median(rtf["DOPRI5"]) / statistics.median(rtf["RK45"])
-        results.append(_row(f"{label}: real-time factor DOPRI5", rtf["DOPRI5"], "x", ">= 20",
-                            min(rtf["DOPRI5"]) >= 20))  # fmt: skip
+        results.append(_row(f"{label}: real-time factor BS23 (PI, default)", rtf["BS23"], "x",
+                            ">= 20", min(rtf["BS23"]) >= 20))  # fmt: skip
+        results.append(_row(f"{label}: real-time factor DOPRI5", rtf["DOPRI5"], "x"))
         results.append(_row(f"{label}: real-time factor RK45", rtf["RK45"], "x"))
-        results.append(_row(f"{label}: DOPRI5 / RK45", [ratio], "x"))
+        for name in ("DOPRI5", "RK45"):
+            ratio = statistics.median(rtf["BS23"]) / statistics.median(rtf[name])
+            results.append(_row(f"{label}: BS23 / {name}", [ratio], "x"))
+        for name, _method, _control in RUNS:
+            results.append(_row(f"{label}: {name} rhs calls", rtf[f"{name} rhs calls"], "-"))
         parts = breakdown(normal, repeats, quick)
         kernel = statistics.median(parts["kernel"])
         contacts = statistics.median(parts["contacts"])

@@ -66,8 +66,16 @@ def test_shipped_scenario_reproduces_its_reference(reference, tmp_path):
     # The references were made with Hertz's normal contact (the only normal model of their
     # trees); kik_piotrowski became the scenario default afterwards (issue 10), so the
     # references keep their model
+    # The references hold scipy RK45's step sequence, which DOPRI5 with scipy's step control
+    # reproduces to round-off; the default integrator (BS23 with PI control, issue 12) takes
+    # other steps, whose differences the integrator tolerance below does not cover (measured:
+    # the frame's lateral displacement on straight_disturbance 0.23 um = 18.8 times the
+    # allowed 12 nm; docs/dynamics.md), so the references keep their integrator
+    solver = dataclasses.replace(scenario.run.solver, method="DOPRI5", step_control="standard")
     scenario = dataclasses.replace(
-        scenario, contact=dataclasses.replace(scenario.contact, normal="hertz")
+        scenario,
+        contact=dataclasses.replace(scenario.contact, normal="hertz"),
+        run=dataclasses.replace(scenario.run, solver=solver),
     )
     result = run_scenario(scenario, tmp_path / "run.h5")
     assert result.status == "completed", result.message

@@ -27,8 +27,8 @@ run:
   budget: {budget}
 """
 
-#: the budget holds for scipy's RK45 and the compiled DOPRI5 (which checks it per block)
-METHODS = ("RK45", "DOPRI5")
+#: the budget holds for scipy's RK45 and the compiled methods (which check it per block)
+METHODS = ("RK45", "DOPRI5", "BS23")
 
 
 def _run_text(budget: str, method: str) -> str:

@@ -133,9 +133,10 @@ def test_defaults_are_documented_values(tmp_path):
     assert sc.track == (TangentSection(length=100.0),)
     assert sc.run.speed == pytest.approx(60 / 3.6)
     assert sc.run.end_time(100.0) == pytest.approx(100.0 / (60 / 3.6))
-    # DOPRI5 (RK45's method compiled, held to scipy's RK45 by tests/test_dopri5.py) at
-    # rtol 1e-4, atol 1e-6: the integrator chosen by measurement (docs/dynamics.md)
-    assert sc.run.solver.method == "DOPRI5"
+    # BS23 (RK23's method compiled, held to scipy's RK45 by tests/test_dopri5.py) with the PI
+    # control (step_control null: BS23's pi) at rtol 1e-4, atol 1e-6: the
+    # integrator chosen by measurement (docs/dynamics.md)
+    assert sc.run.solver.method == "BS23" and sc.run.solver.step_control is None
     assert (sc.run.solver.rtol, sc.run.solver.atol) == (1e-4, 1e-6)
     # the programmatic defaults equal the file defaults
     assert RunScenario(source=sc.source, name=sc.name).run == sc.run
@@ -160,6 +161,25 @@ def test_numbers_in_exponent_form_without_dot(tmp_path):
     # YAML 1.1 (PyYAML) reads 1e-6 as a string; plain scalars that parse are numbers
     sc = load_scenario(write(tmp_path, "run:\n  solver: {rtol: 1e-6, atol: 1e-9}\n"))
     assert sc.run.solver.rtol == 1e-6 and sc.run.solver.atol == 1e-9
+
+
+def test_step_control_defaults_to_the_methods_own(tmp_path):
+    # null: PI for BS23; scipy's control for DOPRI5 (which keeps meaning RK45's steps) and
+    # for scipy's methods (bogiesim.simulation.simulate)
+    from bogiesim.simulation.simulate import step_control_of
+
+    assert step_control_of("BS23", None) == "pi" and step_control_of("DOPRI5", None) == "standard"
+    assert step_control_of("RK45", None) == "standard" and step_control_of("DOPRI5", "pi") == "pi"
+    sc = load_scenario(
+        write(tmp_path, "run:\n  solver: {method: DOPRI5, step_control: standard}\n")
+    )
+    assert sc.run.solver.step_control == "standard"
+
+
+def test_pi_control_with_a_scipy_method_is_refused(tmp_path):
+    err = error_of(write(tmp_path, "run:\n  solver: {method: RK45, step_control: pi}\n"))
+    assert err.key == "run.solver.step_control" and err.line == 2
+    assert "compiled methods (BS23, DOPRI5)" in str(err)
 
 
 # --------------------------------------------------------------------------- bad input

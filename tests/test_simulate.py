@@ -297,8 +297,8 @@ def _flanging_model():
     return model, static_state(model, y)
 
 
-#: the stops hold for scipy's RK45 and the compiled DOPRI5 (its stops are its own code)
-METHODS = ("RK45", "DOPRI5")
+#: the stops hold for scipy's RK45 and the compiled methods (their stops are their own code)
+METHODS = ("RK45", "DOPRI5", "BS23")
 
 
 @pytest.mark.parametrize("method", METHODS)

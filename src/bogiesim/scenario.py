@@ -451,21 +451,42 @@ class InitialConditions:
     )
 
 
+#: the compiled integrators (bogiesim.simulation.simulate.COMPILED_METHODS)
+COMPILED_SOLVERS = ("BS23", "DOPRI5")
+
+
 @dataclass(frozen=True)
 class SolverSettings:
-    """Integrator settings: the compiled DOPRI5 or a scipy.integrate.solve_ivp method."""
+    """Integrator settings: a compiled method (DOPRI5, BS23) or a scipy.integrate.solve_ivp
+    method."""
 
     method: str = param(
-        "DOPRI5",
-        choices=("DOPRI5", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
-        doc="DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's method without Python per "
-        "step (held to RK45 by a test); the others scipy's solve_ivp (docs/dynamics.md)",
+        "BS23",
+        choices=("BS23", "DOPRI5", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
+        doc="BS23: compiled Bogacki-Shampine 3(2), scipy RK23's method without Python per "
+        "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's (both held to RK45 by a "
+        "test); the others scipy's solve_ivp (docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")
     atol: float = param(1e-6, positive=True, max=1e-2, unit="state units", doc="absolute tolerance")
     max_step: float | None = param(
         None, key="max_step_s", unit="s", positive=True, max=1.0, doc="largest step; null: free"
     )
+    step_control: str | None = param(
+        None,
+        choices=("standard", "pi"),
+        doc="step-size control: standard (scipy's), pi (Gustafsson's PI control, the compiled "
+        "methods only: fewer rejected steps where stability limits the step); null: pi for "
+        "BS23, standard for DOPRI5 (RK45's steps) and scipy's",
+    )
+
+    def _check(self, fail) -> None:
+        if self.step_control == "pi" and self.method not in COMPILED_SOLVERS:
+            fail(
+                "step_control",
+                f"{self.step_control!r} is for the compiled methods "
+                f"({', '.join(COMPILED_SOLVERS)}); scipy's {self.method} takes standard",
+            )
 
 
 @dataclass(frozen=True)

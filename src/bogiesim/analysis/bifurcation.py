@@ -272,7 +272,8 @@ def run_step(
     if run is not None:
         sv = run.solver
         kw = dict(method=sv.method, rtol=sv.rtol, atol=sv.atol, max_step=sv.max_step,
-                  wheel_lift_stop=run.wheel_lift_stop, lateral_stop=run.lateral_stop)  # fmt: skip
+                  step_control=sv.step_control, wheel_lift_stop=run.wheel_lift_stop,
+                  lateral_stop=run.lateral_stop)  # fmt: skip
     y = np.array(state, dtype=float)
     windows: list[_Window] = []
     changes: list[float] = []

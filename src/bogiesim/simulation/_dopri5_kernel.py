@@ -1,17 +1,33 @@
-"""Compiled Dormand–Prince 5(4) integrator of the vehicle's right-hand side (``DOPRI5``).
+"""Compiled embedded Runge-Kutta integrators of the vehicle's right-hand side: ``DOPRI5``
+(scipy RK45's method) and ``BS23`` (scipy RK23's), with scipy's or a PI step control.
 
-The method, step control and dense output of scipy's ``RK45`` (scipy.integrate._ivp.rk),
-in compiled code that calls :func:`bogiesim.simulation._rhs_kernel.rhs_kernel` directly:
+The methods, step control and dense output of scipy's ``RK45`` and ``RK23``
+(scipy.integrate._ivp.rk), in compiled code that calls
+:func:`bogiesim.simulation._rhs_kernel.rhs_kernel` directly:
 
-- tableau: J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae",
-  J. Comput. Appl. Math. 6 (1980) 19-26 (the arrays ``A, B, C, E, P`` of scipy's RK45 are
-  passed in, so the coefficients are scipy's to the bit); FSAL;
+- tableaux: J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae",
+  J. Comput. Appl. Math. 6 (1980) 19-26 (5(4), 6 evaluations per step); P. Bogacki,
+  L. F. Shampine, "A 3(2) pair of Runge-Kutta formulas", Appl. Math. Lett. 2 (1989) 321-325
+  (3(2), 3 evaluations per step); the arrays ``A, B, C, E, P`` of scipy's classes are passed
+  in, so the coefficients are scipy's to the bit; FSAL; the error exponent
+  ``-1 / (q + 1)`` (q the error estimator's order: 4, 2) is passed with them;
 - error norm: RMS of ``h K^T E / (atol + max(|y|, |y_new|) rtol)`` (E. Hairer, S. P. Nørsett,
   G. Wanner, "Solving Ordinary Differential Equations I", 2nd ed., Springer 1993, II.4);
-  accepted when < 1, the next step times ``min(10, 0.9 err^(-1/5))`` (not above 1 after a
-  rejection), a rejected one times ``max(0.2, 0.9 err^(-1/5))``; a step below ten
-  spacings of floating-point numbers at t fails;
-- dense output: scipy's 4th-order continuous extension ``y_old + h Q p(x)``, Q = K^T P.
+  accepted when < 1;
+- step control ``standard`` (scipy's): the next step times ``min(10, 0.9 err^(-1/(q+1)))``
+  (not above 1 after a rejection), a rejected one times ``max(0.2, 0.9 err^(-1/(q+1)))``;
+- step control ``pi`` (K. Gustafsson, "Control theoretic techniques for stepsize selection
+  in explicit Runge-Kutta methods", ACM TOMS 17 (1991) 533-554; Hairer, Nørsett, Wanner
+  II.4 and Hairer & Wanner, "Solving ODEs II", IV.2, "stabilized step size control"): after
+  an accepted step the factor ``0.9 err^(-0.7/k) err_old^(0.4/k)`` (k = q + 1, err_old the
+  last accepted step's error, at least 1e-4), limited to 0.2-10 (not above 1 after a
+  rejection); a rejected step as ``standard``. Where the step is limited by stability (an
+  eigenvalue of the Jacobian times h at the method's stability boundary) the standard
+  control oscillates about the boundary and rejects one step in four to eight; the PI
+  control holds the step just inside it (docs/dynamics.md: the vehicle's steps);
+- a step below ten spacings of floating-point numbers at t fails;
+- dense output: scipy's continuous extension ``y_old + h Q p(x)``, Q = K^T P (4th order
+  for RK45, 3rd for RK23).
 
 :func:`advance` runs one *block*: at most ``max_steps`` steps, filling preallocated output
 arrays with the samples (state, derivative and the kernel's records re-evaluated at each
@@ -30,11 +46,16 @@ import numpy as np
 from bogiesim._numba import jit, jit_inline
 from bogiesim.simulation._rhs_kernel import W_LIFT, rhs_kernel
 
-#: step control of scipy's RK45 (Hairer, Nørsett, Wanner II.4)
+#: step control of scipy's RK45 and RK23 (Hairer, Nørsett, Wanner II.4)
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
-ERROR_EXPONENT = -1.0 / 5.0  # -1 / (error estimator order 4 + 1)
+ERROR_EXPONENT = -1.0 / 5.0  # DOPRI5: -1 / (error estimator order 4 + 1)
+#: PI control (Gustafsson 1991): exponents -0.7/k of this step's error and 0.4/k of the
+#: last accepted one's, k = error estimator order + 1; the last error at least this
+PI_ALPHA = 0.7
+PI_BETA = 0.4
+PI_ERR_MIN = 1e-4
 
 # ---- status codes returned by advance() -------------------------------------------------
 #: the block ended (step or sample buffer full): call again
@@ -60,7 +81,13 @@ ST_T_OK = 5  # last time in the last step known below the lift limit [s]
 ST_T_OVER = 6  # first time found above it [s]
 ST_NFEV = 7  # right-hand-side evaluations so far
 ST_LATERAL = 8  # the largest |lateral displacement| at a LATERAL stop [m]
-NST = 9
+ST_ERR_OLD = 9  # error norm of the last accepted step (PI control), PI_ERR_MIN at the start
+NST = 10
+
+# ---- step control ``ctl`` (float64): the error exponent and the PI flag -----------------
+CTL_EXPONENT = 0  # -1 / (error estimator order + 1)
+CTL_PI = 1  # 0: scipy's control; 1: PI
+NCTL = 2
 
 # ---- block counters ``cnt`` (int64) ------------------------------------------------------
 CNT_SAMPLES = 0  # samples written in this block
@@ -105,10 +132,10 @@ def _max_lift(rec_w):
 
 @jit_inline
 def _rk_step(t, y, f, h, tab_a, tab_b, tab_c, k, y_new, f_new, ytmp, rec, args):
-    """One Dormand-Prince step from (t, y) with FSAL derivative f: stages into ``k``
-    (rows 0..6), the 5th-order solution into ``y_new``, its derivative into ``f_new``."""
+    """One step of the embedded pair (t, y) with FSAL derivative f: stages into ``k``
+    (rows 0..ns), the higher-order solution into ``y_new``, its derivative into ``f_new``."""
     n = y.shape[0]
-    ns = tab_b.shape[0]  # 6 stages before the FSAL one
+    ns = tab_b.shape[0]  # stages before the FSAL one: 6 (DOPRI5), 3 (BS23)
     for i in range(n):
         k[0, i] = f[i]
     for s in range(1, ns):
@@ -144,7 +171,7 @@ def _error_norm(k, tab_e, h, y, y_new, rtol, atol):
 
 @jit
 def advance(
-    st, y, f, y_old, k, q, work, tab, t_bound, max_step, rtol, atol,
+    st, y, f, y_old, k, q, work, tab, ctl, t_bound, max_step, rtol, atol,
     sample_t, lift_limit, lateral_dofs, lateral_stop, max_steps,
     out_t, out_y, out_dydt, out_rec, step_t, step_y, step_nsamp, cnt, rec, args,
 ):  # fmt: skip
@@ -152,15 +179,20 @@ def advance(
 
     ``st`` is the integrator state (``ST_*``), ``y``/``f`` the state and its derivative at
     ``st[ST_T]`` (updated), ``y_old``/``q`` the last step's start and dense coefficients,
-    ``k`` (7, n) the stages, ``work`` (3, n) scratch; ``tab = (A, B, C, E, P)`` scipy's RK45
-    tableau. ``sample_t`` are all output times; samples go to ``out_t, out_y, out_dydt``
-    and the record tuple ``out_rec`` (first axis: sample), accepted steps to ``step_t,
-    step_y`` with ``step_nsamp`` the block's samples written up to each; ``cnt`` the block
-    counters (``CNT_*``). ``rec``/``args`` are the kernel's scratch records and arguments
+    ``k`` (stages + 1, n) the stages, ``work`` (3, n) scratch; ``tab = (A, B, C, E, P)``
+    scipy's tableau (RK45 or RK23), ``ctl`` the step control (``CTL_*``). ``sample_t`` are
+    all output times; samples go to ``out_t, out_y, out_dydt`` and the record tuple
+    ``out_rec`` (first axis: sample), accepted steps to ``step_t, step_y`` with
+    ``step_nsamp`` the block's samples written up to each; ``cnt`` the block counters
+    (``CNT_*``). ``rec``/``args`` are the kernel's scratch records and arguments
     after them (:meth:`bogiesim.simulation.model.Model.kernel_args`).
     """
     tab_a, tab_b, tab_c, tab_e, tab_p = tab
     n = y.shape[0]
+    n_eval = float(tab_b.shape[0])  # right-hand-side calls per attempted step (FSAL)
+    exponent = ctl[CTL_EXPONENT]
+    pi = ctl[CTL_PI] != 0.0
+    k_pi = -1.0 / exponent  # error estimator order + 1
     y_new, f_new, ytmp = work[0], work[1], work[2]
     cnt[CNT_SAMPLES] = 0
     cnt[CNT_STEPS] = 0
@@ -186,18 +218,23 @@ def advance(
                 h = t_new - t
                 h_abs = abs(h)
                 _rk_step(t, y, f, h, tab_a, tab_b, tab_c, k, y_new, f_new, ytmp, rec, args)
-                st[ST_NFEV] += 6.0
+                st[ST_NFEV] += n_eval
                 err = _error_norm(k, tab_e, h, y, y_new, rtol, atol)
                 if err < 1.0:
                     if err == 0.0:
                         factor = MAX_FACTOR
+                    elif pi:
+                        factor = SAFETY * err ** (-PI_ALPHA / k_pi)
+                        factor *= st[ST_ERR_OLD] ** (PI_BETA / k_pi)
+                        factor = min(MAX_FACTOR, max(MIN_FACTOR, factor))
                     else:
-                        factor = min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                        factor = min(MAX_FACTOR, SAFETY * err**exponent)
                     if rejected:
                         factor = min(1.0, factor)
+                    st[ST_ERR_OLD] = max(err, PI_ERR_MIN)
                     h_abs *= factor
                     break
-                h_abs *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                h_abs *= max(MIN_FACTOR, SAFETY * err**exponent)
                 rejected = True
             # accept: dense coefficients Q = K^T P of this step
             for i in range(n):

@@ -1,14 +1,14 @@
-"""Integrator driver: the compiled DOPRI5 or scipy's ODE solvers on the model, events, and
-the recorder.
+"""Integrator driver: the compiled BS23 or DOPRI5 or scipy's ODE solvers on the model,
+events, and the recorder.
 
-:func:`simulate` runs the compiled Dormand-Prince 5(4) (``DOPRI5``, the default: scipy
-RK45's method in :mod:`bogiesim.simulation._dopri5_kernel`, in blocks of steps with no
-Python inside a block) or steps one of ``scipy.integrate``'s solvers (the ``OdeSolver``
-classes that ``solve_ivp`` drives, used step by step so that the run streams its samples to
-the result file, shows progress and stops cleanly), samples the dense output at the output
-interval,
-re-evaluates the right-hand side kernel there (:meth:`bogiesim.simulation.model.Model.evaluate`:
-what is recorded is what was integrated) and stops with a status:
+:func:`simulate` runs a compiled embedded Runge-Kutta pair (``BS23``, the default, and
+``DOPRI5``: scipy RK23's and RK45's methods in :mod:`bogiesim.simulation._dopri5_kernel`,
+with scipy's or a PI step control, in blocks of steps with no Python inside a block) or
+steps one of ``scipy.integrate``'s solvers (the ``OdeSolver`` classes that ``solve_ivp``
+drives, used step by step so that the run streams its samples to the result file, shows
+progress and stops cleanly), samples the dense output at the output interval, re-evaluates
+the right-hand side kernel there (:meth:`bogiesim.simulation.model.Model.evaluate`: what is
+recorded is what was integrated) and stops with a status:
 
 - ``completed``: the end time was reached (the end of the track or the scenario's duration);
 - ``derailed``: a wheel lifted more than the threshold: checked at every output sample
@@ -20,7 +20,7 @@ what is recorded is what was integrated) and stops with a status:
   (``run.budget``: solver steps, wall time, or a stall of tiny steps from a chattering
   contact); the message names the limit, the wheel whose contact was switching between
   tread and flange and where, and the key to change;
-- ``interrupted``: Ctrl-C (KeyboardInterrupt) between two steps (DOPRI5: between two
+- ``interrupted``: Ctrl-C (KeyboardInterrupt) between two steps (compiled methods: between two
   blocks, milliseconds apart).
 
 :func:`run_scenario` ties a scenario, the model and the result file together.
@@ -530,8 +530,40 @@ class _ScipyLoop(_Loop):
         return "completed", f"reached t = {self.t_end:g} s", None
 
 
-#: the compiled integrator's name (``run.solver.method``)
-COMPILED_METHOD = "DOPRI5"
+#: the compiled integrators' names (``run.solver.method``) -> scipy class whose tableau,
+#: error exponent and initial step they use (:mod:`._dopri5_kernel`)
+COMPILED_METHODS: dict[str, type[integrate.OdeSolver]] = {
+    "BS23": integrate.RK23,
+    "DOPRI5": integrate.RK45,
+}
+#: step controls (``run.solver.step_control``): scipy's, and Gustafsson's PI control of the
+#: compiled integrators (:mod:`._dopri5_kernel`)
+STEP_CONTROLS = ("standard", "pi")
+
+
+#: the method whose step control is PI unless said otherwise (DOPRI5 keeps scipy's, so that
+#: it still means RK45's steps)
+PI_BY_DEFAULT = "BS23"
+
+
+def step_control_of(method: str, step_control: str | None) -> str:
+    """The step control a run uses: ``step_control``, or if None the method's default (``pi``
+    for BS23, ``standard`` for DOPRI5 and scipy's); ValueError for an unknown one or ``pi``
+    with a scipy method."""
+    if step_control is None:
+        return "pi" if method == PI_BY_DEFAULT else "standard"
+    if step_control not in STEP_CONTROLS:
+        valid = ", ".join(STEP_CONTROLS)
+        raise ValueError(f"step control {step_control!r} unknown; valid: {valid}")
+    if step_control == "pi" and method not in COMPILED_METHODS:
+        compiled = ", ".join(COMPILED_METHODS)
+        raise ValueError(
+            f"step control 'pi' is the compiled methods' ({compiled}); scipy's {method} "
+            "takes standard"
+        )
+    return step_control
+
+
 #: steps per compiled block: Python (budget, progress, Ctrl-C) runs between blocks; at
 #: ~0.2 ms per step of the bogie a block lasts ~25 ms, a prompt stop
 BLOCK_STEPS = 128
@@ -575,22 +607,33 @@ class _DenseStep:
 
 
 class _CompiledLoop(_Loop):
-    """The compiled Dormand-Prince 5(4) (``DOPRI5``, :mod:`._dopri5_kernel`) in blocks."""
+    """A compiled embedded Runge-Kutta pair (``DOPRI5``, ``BS23``: :mod:`._dopri5_kernel`)
+    in blocks."""
+
+    step_control = "standard"
 
     def integrate(self) -> tuple[str, str, float | None]:
         model, lift, n = self.model, self.lift, self.y0.size
         max_step = math.inf if self.max_step is None else float(self.max_step)
         if not max_step > 0.0:
             raise ValueError(f"max_step must be > 0 [s], got {self.max_step!r}")
+        scheme = COMPILED_METHODS[self.method]
+        tableau = _tableau(scheme)
+        ctl = np.zeros(D.NCTL)
+        ctl[D.CTL_EXPONENT] = -1.0 / (scheme.error_estimator_order + 1)
+        ctl[D.CTL_PI] = 1.0 if self.step_control == "pi" else 0.0
         y = self.y0.copy()
         f = model.rhs(0.0, y)
         h0 = initial_step(
-            model.rhs, 0.0, y, f, self.t_end, max_step, 4, self.rtol, self.atol
+            model.rhs, 0.0, y, f, self.t_end, max_step, scheme.error_estimator_order,
+            self.rtol, self.atol,
         )  # fmt: skip
         st = np.zeros(D.NST)
         st[D.ST_H_ABS] = h0
         st[D.ST_I_SAMPLE] = 1.0  # t = 0 is sampled already
-        y_old, k, q, work = np.empty(n), np.empty((7, n)), np.empty((n, 4)), np.empty((3, n))
+        st[D.ST_ERR_OLD] = D.PI_ERR_MIN
+        y_old, work = np.empty(n), np.empty((3, n))
+        k, q = np.empty((scheme.n_stages + 1, n)), np.empty((n, scheme.P.shape[1]))
         out_t, out_y, out_dydt = (np.empty(BLOCK_SAMPLES), np.empty((BLOCK_SAMPLES, n)),
                                   np.empty((BLOCK_SAMPLES, n)))  # fmt: skip
         out_rec = tuple(np.zeros((BLOCK_SAMPLES, *r.shape)) for r in model.new_records())
@@ -601,7 +644,7 @@ class _CompiledLoop(_Loop):
         try:
             while True:
                 code = D.advance(
-                    st, y, f, y_old, k, q, work, _DOPRI5_TABLEAU, float(self.t_end), max_step,
+                    st, y, f, y_old, k, q, work, tableau, ctl, float(self.t_end), max_step,
                     float(self.rtol), float(self.atol), self.times, float(lift.limit), lateral,
                     float(self.lateral_stop), BLOCK_STEPS, out_t, out_y, out_dydt, out_rec,
                     step_t, step_y, step_nsamp, cnt, rec, args,
@@ -657,12 +700,13 @@ class _CompiledLoop(_Loop):
         return "derailed", self.lift.message(ev), ev.t
 
 
-#: scipy's RK45 coefficients (Dormand & Prince 1980), contiguous float64 for the kernel
-_DOPRI5_TABLEAU = tuple(
-    np.ascontiguousarray(a, dtype=np.float64)
-    for a in (integrate.RK45.A, integrate.RK45.B, integrate.RK45.C, integrate.RK45.E,
-              integrate.RK45.P)
-)  # fmt: skip
+def _tableau(scheme: type[integrate.OdeSolver]) -> tuple[np.ndarray, ...]:
+    """scipy's coefficients ``A, B, C, E, P`` of RK45 (Dormand & Prince 1980) or RK23
+    (Bogacki & Shampine 1989), contiguous float64 for the kernel."""
+    return tuple(
+        np.ascontiguousarray(a, dtype=np.float64)
+        for a in (scheme.A, scheme.B, scheme.C, scheme.E, scheme.P)
+    )
 
 
 def end_time(model: Model, requested: float) -> float:
@@ -677,7 +721,7 @@ def simulate(
     y0: np.ndarray,
     t_end: float,
     *,
-    method: str = "DOPRI5",
+    method: str = "BS23",
     rtol: float = 1e-4,
     atol: float = 1e-6,
     max_step: float | None = None,
@@ -688,6 +732,7 @@ def simulate(
     progress: Callable[[float, float], None] | None = None,
     budget: Budget | None = None,
     on_block: Callable[[Evaluation], None] | None = None,
+    step_control: str | None = None,
 ) -> SimulationResult:
     """Integrate the model from ``y0`` at t = 0 to ``t_end`` [s].
 
@@ -700,8 +745,11 @@ def simulate(
     t_end : float
         End time [s].
     method : str
-        ``DOPRI5`` (the compiled Dormand-Prince 5(4), :mod:`._dopri5_kernel`: scipy RK45's
-        method, steps and dense output, without Python per step) or a scipy solver:
+        ``BS23`` (the compiled Bogacki-Shampine 3(2), :mod:`._dopri5_kernel`: scipy RK23's
+        method, steps and dense output, without Python per step; the default: the vehicle's
+        steps are limited by stability, and per right-hand-side call its stability interval
+        is 1.5 times DOPRI5's, docs/dynamics.md), ``DOPRI5`` (the compiled Dormand-Prince
+        5(4): scipy RK45's) or a scipy solver:
         ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
@@ -721,7 +769,7 @@ def simulate(
     on_block : callable
         Called with blocks of output samples: an :class:`~bogiesim.simulation.model.Evaluation`
         whose fields have a leading sample axis (``t`` an array), in time order, every
-        sample once (``DOPRI5``: the samples of a compiled block at once; scipy's methods:
+        sample once (compiled methods: the samples of a compiled block at once; scipy's methods:
         blocks of one). The arrays are views into the integrator's buffers, valid only
         during the call (copy what is kept). The recorder's way (:meth:`SampleRecorder.rows`):
         no Python per sample.
@@ -730,15 +778,20 @@ def simulate(
     budget : Budget, optional
         Limits on steps, wall time and stalls (default :class:`Budget`'s); a run out of it
         stops as ``budget_exceeded`` with the reason and where the contact chattered.
+    step_control : str or None
+        ``standard`` (scipy's) or ``pi`` (Gustafsson's PI control, :mod:`._dopri5_kernel`;
+        the compiled methods only); None: ``pi`` for BS23, ``standard`` for the others
+        (:func:`step_control_of`).
 
     Returns
     -------
     SimulationResult
         With ``y_end``, the final state, from which a later call continues the run.
     """
-    if method not in METHODS and method != COMPILED_METHOD:
-        valid = ", ".join((COMPILED_METHOD, *METHODS))
+    if method not in METHODS and method not in COMPILED_METHODS:
+        valid = ", ".join((*COMPILED_METHODS, *METHODS))
         raise ValueError(f"solver method {method!r} unknown; valid: {valid}")
+    step_control = step_control_of(method, step_control)
     if not (t_end > 0.0 and math.isfinite(t_end)):
         raise ValueError(f"t_end must be a positive finite time [s], got {t_end!r}")
     if not output_interval > 0.0:
@@ -753,14 +806,16 @@ def simulate(
     recent = RecentStates(spacing=output_interval)
     nfev0 = model.nfev
     wall0 = time.perf_counter()
-    loop = _CompiledLoop if method == COMPILED_METHOD else _ScipyLoop
+    loop = _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop
     run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
                lateral_stop, on_sample, on_block, progress, meter, recent, wall0)  # fmt: skip
+    run.step_control = step_control
     status, message, t_stop = run.run()
     t_last = run.t if t_stop is None else t_stop
     wall = time.perf_counter() - wall0
     stats = {
         "method": method,
+        "step_control": step_control,
         "rtol": rtol,
         "atol": atol,
         "nfev": model.nfev - nfev0,
@@ -818,6 +873,7 @@ def run_scenario(
             rtol=rs.solver.rtol,
             atol=rs.solver.atol,
             max_step=rs.solver.max_step,
+            step_control=rs.solver.step_control,
             output_interval=rs.output_interval,
             wheel_lift_stop=rs.wheel_lift_stop,
             lateral_stop=rs.lateral_stop,
