@@ -354,5 +354,5 @@ def run(quick: bool = False) -> dict:
                         min(alone) <= 10.0))  # fmt: skip
     results.append(_row("normal: hertz: run_scenario wall", rec, "s"))
     results.append(_row("normal: hertz: unrecorded run wall", bare, "s"))
-    return {"title": "Compiled DOPRI5 vs scipy RK45 on curve_R250 (one core)",
+    return {"title": "Compiled BS23 and DOPRI5 vs scipy RK45 on curve_R250 (one core)",
             "results": results, "meta": meta}  # fmt: skip
