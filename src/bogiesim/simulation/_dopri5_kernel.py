@@ -50,7 +50,6 @@ from bogiesim.simulation._rhs_kernel import W_LIFT, rhs_kernel
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
-ERROR_EXPONENT = -1.0 / 5.0  # DOPRI5: -1 / (error estimator order 4 + 1)
 #: PI control (Gustafsson 1991): exponents -0.7/k of this step's error and 0.4/k of the
 #: last accepted one's, k = error estimator order + 1; the last error at least this
 PI_ALPHA = 0.7
