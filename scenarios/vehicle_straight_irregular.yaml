@@ -25,3 +25,7 @@ run:
   speed_kmh: 100
   start_distance_m: 15         # the trailing wheelset 4 m into the track
   distance_m: 220              # the leading wheelset stops 4 m before its end
+  # DOPRI5, not the default BS23: on irregular track the step is limited by the roughness of
+  # the linearly interpolated irregularities, not by stability, and BS23 took 1.24 times
+  # DOPRI5's right-hand-side calls here (docs/dynamics.md, "Why the steps are what they are")
+  solver: {method: DOPRI5}
