@@ -88,7 +88,7 @@ def _summary(times: dict[str, list[float]], label: str, unit: str = "us") -> lis
 def per_wheel(quick: bool) -> tuple[list[dict], dict]:
     geom = build_contact_geometry("S1002", "UIC60")
     wheel, rail, wr = geom.pair("right")
-    tables, ktable = contact_tables(), kalker_table()
+    ktable = kalker_table()
     creep_p = np.array([model_parameters("fastsim")] * 2)
     buf = np.zeros((fc.MAXPTS, fc.NFIELDS))
     out = np.zeros((fc.MAXPTS, W.NK))
@@ -103,8 +103,8 @@ def per_wheel(quick: bool) -> tuple[list[dict], dict]:
         for name in models:
             cpar = contact_parameters(mu_tread=0.3, mu_flange=0.3, normal=name)
             z = position_for_load(geom, "right", y, roll, yaw, LOAD, cpar=cpar, spin=om, speed=V)
-            args[name] = (wheel, rail, wr, y, z, roll, yaw, om, cpar, tables, ktable, creep_p,
-                          buf, out)  # fmt: skip
+            args[name] = (wheel, rail, wr, y, z, roll, yaw, om, cpar, contact_tables(cpar),
+                          ktable, creep_p, buf, out)  # fmt: skip
             _loop(*args[name], 1)
         # calls per repeat so that every model's repeat lasts about `window`: on a shared
         # machine a window short enough to fit in one scheduler time slice escapes the

@@ -69,13 +69,16 @@ def kernel_cache_dir() -> Path:
 
 numba.config.CACHE_DIR = str(kernel_cache_dir())
 
+#: numba's options of every kernel (also the ``jit_options`` of a kernel's ``overload``)
+JIT_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+
 #: decorator for scalar/array kernels: ``@jit``
-jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+jit = numba.njit(**JIT_OPTIONS)
 
 #: decorator for small helpers called in hot loops: inlined into the caller at
 #: numba-IR level, so that no call boundary makes numba reference-count the
 #: array arguments (the contact-search strip loop, measured)
-jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+jit_inline = numba.njit(**JIT_OPTIONS, inline="always")
 
 
 def compiled_entry(dispatcher, args: tuple):

@@ -64,7 +64,7 @@ class Wheel:
         self.wheel, self.rail, self.wr = geom.pair(side)
         self.geom, self.side = geom, side
         self.cpar = contact_parameters(mu_tread=mu, mu_flange=mu, normal=normal, **kw)
-        self.tables, self.ktable = contact_tables(), kalker_table()
+        self.tables, self.ktable = contact_tables(self.cpar), kalker_table()
         self.creep_p = np.array([model_parameters("fastsim")] * 2)
         self.buf = np.zeros((fc.MAXPTS, fc.NFIELDS))
         self.out = np.zeros((fc.MAXPTS, W.NK))

@@ -6,7 +6,8 @@ bogie model and the flange-contact rig (:mod:`bogiesim.experiments.flange_contac
 the contact with one and the same code: contact search, creepages from the velocity of the
 wheel material point minus the rail material point, the contact-plane axes t1/t2, Hertz with
 Hunt-Crossley damping, the creep forces, and the force and moment on the wheelset and on the
-spin body of the point's region.
+spin body of the point's region. Numba compiles only the normal model whose tables a caller
+passes (:func:`wheel_contact`).
 
 Frames and signs: ``docs/architecture.md`` (x forward, y right, z down). All positions and
 velocities are in the **local track frame** under the wheelset (the frame that follows the
@@ -19,8 +20,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.core.errors import TypingError
+from numba.extending import overload
 
-from bogiesim._numba import jit, jit_inline
+from bogiesim._numba import JIT_OPTIONS, jit, jit_inline
 from bogiesim.contact._creep_kernel import FASTSIM, creep_forces
 from bogiesim.contact._fastsim_kernel import (
     THREE,
@@ -79,7 +82,6 @@ from bogiesim.contact.fields import (
     F_Z,
     MAXPTS,
     NORMAL_ELASTIC_STRIPS,
-    NORMAL_HERTZ,
     REGION_TREAD,
     WR_D,
     WR_SIDE,
@@ -129,51 +131,17 @@ def cross(ax, ay, az, bx, by, bz):
 
 @jit
 def wheel_contact(
-    wheel,
-    rail,
-    wr,
-    xw,
-    yl,
-    zl,
-    rl,
-    wl,
-    vxw,
-    vyl,
-    vzl,
-    vrl,
-    vwl,
-    om_tread,
-    om_flange,
-    V,
-    kap,
-    cpar,
-    htable,
-    ktable,
-    creep_p,
-    buf,
-    out,
-):
-    """Contact points and forces of one wheel on its rail; returns the number of points.
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, htable, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """Contact points and forces of one wheel on its rail; returns the number of rows filled.
 
-    Runs the contact search (``search_minima`` with open minima, so that ``buf`` also holds
-    the gaps of points not in contact, for the wheel-lift criterion) and, for every point
-    with penetration > 0, computes (``docs/dynamics.md``, "Contact"):
-
-    - the velocity of the wheel material point, v_w = v_c + (ω_ws - Ω e_axle) × r, with
-      ω_ws = (φ̇, 0, ψ̇) the wheelset's roll and yaw rates and Ω the spin rate of the body the
-      point belongs to (tread or flange region), and of the rail material point, fixed to the
-      ground: v_r = -V (1 - κ y) e_x - V κ x e_y in the frame moving at V along the track;
-    - the normal force N = N_Hertz(δ) (1 + α δ̇) (Hertz, Hunt & Crossley 1975 damping on the
-      approach rate δ̇ = -(v_w - v_r)·n);
-    - the contact-plane axes t1 = e_x - (e_x·n) n (normalised), t2 = n × t1, the creepages
-      ξ = Δv·t1 / V, η = Δv·t2 / V (Kalker's convention: slip of the wheel relative to the
-      rail over the rolling speed) and the spin φ = (ω_wheel + V κ e_z)·n / V (the absolute
-      angular velocity of the wheel body along n; the rail does not turn);
-    - the creep forces (Fx, Fy, Mz) of the chosen model (``creep_forces``) with the region's
-      friction coefficient;
-    - the total force F = N n + Fx t1 + Fy t2 on the wheel, its moment about the wheelset
-      centre r × F + Mz n, the axial part (M·e_axle) that acts on the spin body, and the
-      friction power P = -V (Fx ξ + Fy η + Mz φ).
+    The normal-contact model is the one whose tables ``htable`` are, a choice numba makes
+    when it compiles a caller (:func:`_contact_of_tables`): with Hertz's table
+    (``HertzTable``) :func:`hertz_wheel_contact` (Hertz at every gap minimum), with the
+    strip kernels' tables (``StripTables``) :func:`strip_wheel_contact` (``cpar[CP_NORMAL]``
+    picks kik_piotrowski or elastic_strips). A run thus compiles only its own model;
+    ``bogiesim.contact.tables.contact_tables(cpar)`` gives the tables that go with ``cpar``.
 
     Parameters
     ----------
@@ -203,8 +171,8 @@ def wheel_contact(
         [-], Hunt-Crossley damping factor α [s/m], creep model id
         (``bogiesim.contact.creep.MODELS``), FASTSIM grid, normal-contact model id.
     htable, ktable : tables
-        Contact tables (``bogiesim.contact.tables.contact_tables``: Hertz's and the strip
-        models') and Kalker's coefficient table (``bogiesim.contact.kalker``).
+        The normal model's tables (``bogiesim.contact.tables.contact_tables``: Hertz's or the
+        strip models') and Kalker's coefficient table (``bogiesim.contact.kalker``).
     creep_p : float64[2, np]
         Creep model parameters of the tread (row 0) and flange (row 1) regions.
     buf : float64[MAXPTS, NFIELDS]
@@ -218,6 +186,72 @@ def wheel_contact(
     npts : int
         Number of rows of ``buf`` and ``out`` filled (points in contact and open minima).
     """
+    return _contact_of_tables(
+        wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V,
+        kap, cpar, htable, ktable, creep_p, buf, out,
+    )  # fmt: skip
+
+
+#: the fields of each normal model's tables (``bogiesim.contact.hertz.HertzTable``,
+#: ``bogiesim.contact.strips.StripTables``; a test holds them equal): they choose the model
+HERTZ_TABLE_FIELDS = ("du", "max_ratio", "lnm", "lnn", "lnr")
+STRIP_TABLE_FIELDS = ("scale", "z_max", "c_inf", "k1", "zk", "kscale", "kappa", "eps", "slo")
+#: position of the tables among the arguments of wheel_contact
+_TABLES_ARG = 18
+
+
+def _contact_of_tables(*args):
+    """:func:`wheel_contact`'s model by the type of its tables (compiled code only)."""
+    raise NotImplementedError("numba compiles this choice (_choose_normal_model)")
+
+
+# (not cached on its own: it would share the cache files of the model's own kernel, whose
+# Python entry would then load this compilation, which has none, and crash; the callers'
+# caches hold it)
+@overload(_contact_of_tables, jit_options={**JIT_OPTIONS, "cache": False}, strict=False)
+def _choose_normal_model(*args):
+    """The implementation of :func:`_contact_of_tables` for the argument types ``args``:
+    the source of the normal model whose tables are passed (numba types and compiles only
+    that model; a branch on a value such as ``cpar[CP_NORMAL]`` compiles every model into
+    every caller)."""
+    fields = tuple(getattr(args[_TABLES_ARG], "fields", ()))
+    if fields == HERTZ_TABLE_FIELDS:
+        return hertz_wheel_contact.py_func
+    if fields == STRIP_TABLE_FIELDS:
+        return strip_wheel_contact.py_func
+    raise TypingError(
+        f"wheel_contact: tables {args[_TABLES_ARG]} are neither Hertz's (fields "
+        f"{HERTZ_TABLE_FIELDS}) nor the strip models' ({STRIP_TABLE_FIELDS})"
+    )
+
+
+@jit
+def hertz_wheel_contact(
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, htable, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """:func:`wheel_contact` with Hertz at every gap minimum (``htable``: Hertz's table).
+
+    Runs the contact search (``search_minima`` with open minima, so that ``buf`` also holds
+    the gaps of points not in contact, for the wheel-lift criterion) and, for every point
+    with penetration > 0, computes (``docs/dynamics.md``, "Contact"):
+
+    - the velocity of the wheel material point, v_w = v_c + (ω_ws - Ω e_axle) × r, with
+      ω_ws = (φ̇, 0, ψ̇) the wheelset's roll and yaw rates and Ω the spin rate of the body the
+      point belongs to (tread or flange region), and of the rail material point, fixed to the
+      ground: v_r = -V (1 - κ y) e_x - V κ x e_y in the frame moving at V along the track;
+    - the normal force N = N_Hertz(δ) (1 + α δ̇) (Hertz, Hunt & Crossley 1975 damping on the
+      approach rate δ̇ = -(v_w - v_r)·n);
+    - the contact-plane axes t1 = e_x - (e_x·n) n (normalised), t2 = n × t1, the creepages
+      ξ = Δv·t1 / V, η = Δv·t2 / V (Kalker's convention: slip of the wheel relative to the
+      rail over the rolling speed) and the spin φ = (ω_wheel + V κ e_z)·n / V (the absolute
+      angular velocity of the wheel body along n; the rail does not turn);
+    - the creep forces (Fx, Fy, Mz) of the chosen model (``creep_forces``) with the region's
+      friction coefficient;
+    - the total force F = N n + Fx t1 + Fy t2 on the wheel, its moment about the wheelset
+      centre r × F + Mz n, the axial part (M·e_axle) that acts on the spin body, and the
+      friction power P = -V (Fx ξ + Fy η + Mz φ).
+    """
     estar = cpar[CP_ESTAR]
     gmod = cpar[CP_GMOD]
     nu = cpar[CP_NU]
@@ -227,11 +261,6 @@ def wheel_contact(
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_NX])
     ny = int(cpar[CP_NY])
-    if int(cpar[CP_NORMAL]) != NORMAL_HERTZ:
-        return strip_wheel_contact(
-            wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange,
-            V, kap, cpar, htable, ktable, creep_p, buf, out,
-        )  # fmt: skip
     npts = search_minima(wheel, rail, wr, yl, zl, rl, wl, True, buf)
     # axle direction in local track axes (roll about x, then yaw about z)
     cr, sr = math.cos(rl), math.sin(rl)
@@ -631,7 +660,8 @@ def strip_wheel_contact(
     wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
     cpar, tables, ktable, creep_p, buf, out,
 ):  # fmt: skip
-    """:func:`wheel_contact` with a strip normal model (``cpar[CP_NORMAL]`` != hertz).
+    """:func:`wheel_contact` with a strip normal model (``tables``: the strip kernels'
+    ``StripTables``; ``cpar[CP_NORMAL]`` picks elastic_strips, else kik_piotrowski).
 
     The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
     model, Hunt-Crossley damping strip by strip on each strip's approach rate, the

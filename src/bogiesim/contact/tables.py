@@ -1,43 +1,24 @@
-"""All tables of the per-wheel contact kernel in one numba-friendly tuple.
+"""The tables of the per-wheel contact kernel for a normal-contact model.
 
-:func:`contact_tables` merges the Hertz coefficient table (:func:`bogiesim.contact.hertz.
-hertz_table`) and the strip-model tables (:func:`bogiesim.contact.strips.strip_tables`) into
-one NamedTuple, the ``htable`` argument of ``_wheel_contact_kernel.wheel_contact``: the Hertz
-kernels read its fields ``du, max_ratio, lnm, lnn, lnr``, the strip kernels the others (both
-access their tables by attribute, so the merged tuple serves both).
+``_wheel_contact_kernel.wheel_contact`` computes the normal model whose tables it receives
+(its ``htable`` argument): Hertz's coefficient table (:func:`bogiesim.contact.hertz.
+hertz_table`) for ``hertz``, the strip kernels' tables (:func:`bogiesim.contact.strips.
+strip_tables`) for the strip models. The choice is made by numba when it compiles a caller,
+from the tables' type, so that a run compiles only its own model. :func:`contact_tables`
+pairs the tables with the contact parameters that name the model: pass both together.
 """
 
 from __future__ import annotations
 
-import functools
-from typing import NamedTuple
-
 import numpy as np
 
-from bogiesim.contact.hertz import hertz_table
-from bogiesim.contact.strips import strip_tables
+from bogiesim.contact.fields import CP_NORMAL, NORMAL_HERTZ
+from bogiesim.contact.hertz import HertzTable, hertz_table
+from bogiesim.contact.strips import StripTables, strip_tables
 
 
-class ContactTables(NamedTuple):
-    """Fields of ``HertzTable`` then of ``StripTables`` (see there)."""
-
-    du: float
-    max_ratio: float
-    lnm: np.ndarray
-    lnn: np.ndarray
-    lnr: np.ndarray
-    scale: float
-    z_max: float
-    c_inf: float
-    k1: np.ndarray
-    zk: np.ndarray
-    kscale: float
-    kappa: np.ndarray
-    eps: np.ndarray
-    slo: np.ndarray
-
-
-@functools.lru_cache(maxsize=1)
-def contact_tables() -> ContactTables:
-    """Build (once) the merged tables."""
-    return ContactTables(*hertz_table(), *strip_tables())
+def contact_tables(cpar: np.ndarray) -> HertzTable | StripTables:
+    """The tables of the normal-contact model that the contact parameters ``cpar`` name
+    (``cpar[CP_NORMAL]``, from ``bogiesim.contact.parameters.contact_parameters``): Hertz's
+    for hertz, the strip kernels' for elastic_strips and kik_piotrowski (built once each)."""
+    return hertz_table() if int(cpar[CP_NORMAL]) == NORMAL_HERTZ else strip_tables()

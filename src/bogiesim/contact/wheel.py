@@ -82,7 +82,7 @@ class _Kernel:
         self.wheel, self.rail, self.wr = geom.pair(side)
         self.side = side
         self.cpar = np.ascontiguousarray(cpar, dtype=float)
-        self.tables = contact_tables()
+        self.tables = contact_tables(self.cpar)
         self.ktable = kalker_table()
         self.creep_p = np.array([model_parameters("fastsim")] * 2)
 

@@ -97,7 +97,7 @@ class Rig:
     wheel: object  # ProfileTable
     rail: object
     wr: np.ndarray  # the right wheel's assembly vector
-    htable: object
+    htable: object  # the normal model's tables (bogiesim.contact.tables.contact_tables)
     ktable: np.ndarray
     creep_p: np.ndarray
     r0: float  # nominal rolling radius [m]
@@ -281,7 +281,7 @@ def build_rig(
         wheel=geometry.wheel.table,
         rail=geometry.rail.table,
         wr=np.ascontiguousarray(geometry.wr_right, dtype=float),
-        htable=contact_tables(),
+        htable=contact_tables(par[RK.R_CONTACT : RK.R_CONTACT + NCP]),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=float),
         r0=ps.r0,

@@ -115,7 +115,7 @@ class Model:
     wheel: ProfileTable
     rail: ProfileTable
     wr: np.ndarray
-    htable: object
+    htable: object  # the normal model's tables (bogiesim.contact.tables.contact_tables)
     ktable: np.ndarray
     creep_p: np.ndarray
     rail_condition: RailCondition | None = None
@@ -379,6 +379,7 @@ def assemble(
     arrays = assemble_vehicle(topology, design, vs.flange_ring_inertia, bearing)
     # the track is sampled beyond both ends by the vehicle's length and 10 m
     margin = 10.0 + 2 * max(topology.lead, topology.trail)
+    par = _parameter_vector(speed, start_distance, mu, creep_model, nx, ny, normal)
     return Model(
         design=design,
         vehicle=vehicle,
@@ -386,13 +387,13 @@ def assemble(
         track=track,
         speed=speed,
         start_distance=start_distance,
-        par=_parameter_vector(speed, start_distance, mu, creep_model, nx, ny, normal),
+        par=par,
         arrays=arrays,
         track_table=track.table(margin=margin),
         wheel=wheel,
         rail=rail,
         wr=np.ascontiguousarray(wr, dtype=np.float64),
-        htable=contact_tables(),
+        htable=contact_tables(par[K.P_CONTACT : K.P_CONTACT + NCP]),
         ktable=kalker_table(),
         creep_p=np.ascontiguousarray(creep_p, dtype=np.float64),
         rail_condition=rail_condition,
