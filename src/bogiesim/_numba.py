@@ -30,6 +30,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numba
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -79,6 +81,36 @@ jit = numba.njit(**JIT_OPTIONS)
 #: numba-IR level, so that no call boundary makes numba reference-count the
 #: array arguments (the contact-search strip loop, measured)
 jit_inline = numba.njit(**JIT_OPTIONS, inline="always")
+
+
+def choose_by_tables(position: int, implementations: dict):
+    """A function for kernels that calls, among ``implementations`` (jitted functions of one
+    parameter list), the one for the tables passed at ``position``: a NamedTuple whose field
+    names are the key. numba makes the choice when it compiles a caller (an ``overload``), so
+    a caller compiles only the implementation its tables select; a branch on a value, such as
+    a model id, would compile every implementation into every caller.
+
+    The implementations are compiled for the caller without their own cache files (they
+    would share those of the jitted function, whose Python entry would then load a version
+    compiled without one, and crash); the caller's cache holds them.
+    """
+
+    def choose(*args):
+        raise NotImplementedError(
+            "only compiled code calls this (bogiesim._numba.choose_by_tables)"
+        )
+
+    @overload(choose, jit_options={**JIT_OPTIONS, "cache": False}, strict=False)
+    def _implementation(*args):
+        fields = tuple(getattr(args[position], "fields", ()))
+        if fields not in implementations:
+            raise TypingError(
+                f"tables {args[position]} match no implementation (their fields must be one "
+                f"of {list(implementations)})"
+            )
+        return implementations[fields].py_func
+
+    return choose
 
 
 def compiled_entry(dispatcher, args: tuple):

@@ -20,10 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba.core.errors import TypingError
-from numba.extending import overload
 
-from bogiesim._numba import JIT_OPTIONS, jit, jit_inline
+from bogiesim._numba import choose_by_tables, jit, jit_inline
 from bogiesim.contact._creep_kernel import FASTSIM, creep_forces
 from bogiesim.contact._fastsim_kernel import (
     THREE,
@@ -54,7 +52,6 @@ from bogiesim.contact.fields import (
     CP_HC,
     CP_MU_FLANGE,
     CP_MU_TREAD,
-    CP_NORMAL,
     CP_NU,
     CP_NX,
     CP_NY,
@@ -81,7 +78,6 @@ from bogiesim.contact.fields import (
     F_YTRACK,
     F_Z,
     MAXPTS,
-    NORMAL_ELASTIC_STRIPS,
     REGION_TREAD,
     WR_D,
     WR_SIDE,
@@ -137,11 +133,12 @@ def wheel_contact(
     """Contact points and forces of one wheel on its rail; returns the number of rows filled.
 
     The normal-contact model is the one whose tables ``htable`` are, a choice numba makes
-    when it compiles a caller (:func:`_contact_of_tables`): with Hertz's table
-    (``HertzTable``) :func:`hertz_wheel_contact` (Hertz at every gap minimum), with the
-    strip kernels' tables (``StripTables``) :func:`strip_wheel_contact` (``cpar[CP_NORMAL]``
-    picks kik_piotrowski or elastic_strips). A run thus compiles only its own model;
-    ``bogiesim.contact.tables.contact_tables(cpar)`` gives the tables that go with ``cpar``.
+    when it compiles a caller (``_contact_of_tables``, ``bogiesim._numba.choose_by_tables``):
+    Hertz's table (``HertzTable``) :func:`hertz_wheel_contact`, Hertz at every gap minimum;
+    the strip models' tables (``StripTables`` elastic_strips, ``LocalStripTables``
+    kik_piotrowski) :func:`strip_wheel_contact`. A run thus compiles only its own model;
+    ``bogiesim.contact.tables.contact_tables(cpar)`` gives the tables of the model ``cpar``
+    names.
 
     Parameters
     ----------
@@ -190,39 +187,6 @@ def wheel_contact(
         wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V,
         kap, cpar, htable, ktable, creep_p, buf, out,
     )  # fmt: skip
-
-
-#: the fields of each normal model's tables (``bogiesim.contact.hertz.HertzTable``,
-#: ``bogiesim.contact.strips.StripTables``; a test holds them equal): they choose the model
-HERTZ_TABLE_FIELDS = ("du", "max_ratio", "lnm", "lnn", "lnr")
-STRIP_TABLE_FIELDS = ("scale", "z_max", "c_inf", "k1", "zk", "kscale", "kappa", "eps", "slo")
-#: position of the tables among the arguments of wheel_contact
-_TABLES_ARG = 18
-
-
-def _contact_of_tables(*args):
-    """:func:`wheel_contact`'s model by the type of its tables (compiled code only)."""
-    raise NotImplementedError("numba compiles this choice (_choose_normal_model)")
-
-
-# (not cached on its own: it would share the cache files of the model's own kernel, whose
-# Python entry would then load this compilation, which has none, and crash; the callers'
-# caches hold it)
-@overload(_contact_of_tables, jit_options={**JIT_OPTIONS, "cache": False}, strict=False)
-def _choose_normal_model(*args):
-    """The implementation of :func:`_contact_of_tables` for the argument types ``args``:
-    the source of the normal model whose tables are passed (numba types and compiles only
-    that model; a branch on a value such as ``cpar[CP_NORMAL]`` compiles every model into
-    every caller)."""
-    fields = tuple(getattr(args[_TABLES_ARG], "fields", ()))
-    if fields == HERTZ_TABLE_FIELDS:
-        return hertz_wheel_contact.py_func
-    if fields == STRIP_TABLE_FIELDS:
-        return strip_wheel_contact.py_func
-    raise TypingError(
-        f"wheel_contact: tables {args[_TABLES_ARG]} are neither Hertz's (fields "
-        f"{HERTZ_TABLE_FIELDS}) nor the strip models' ({STRIP_TABLE_FIELDS})"
-    )
 
 
 @jit
@@ -530,11 +494,10 @@ def strip_state(
 
 @jit
 def strip_normal_loads(rows, n, cpar, tables):
-    """Strip loads S_Q, S_L of the chosen strip normal model (``cpar[CP_NORMAL]``)."""
-    if int(cpar[CP_NORMAL]) == NORMAL_ELASTIC_STRIPS:
-        solve_strips(rows, n, cpar[CP_ESTAR], tables)
-    else:
-        local_strips(rows, n, cpar[CP_ESTAR], tables)
+    """Strip loads S_Q, S_L of the strip normal model whose tables are passed (a choice made
+    when numba compiles: ``StripTables`` elastic_strips' ``solve_strips``,
+    ``LocalStripTables`` kik_piotrowski's ``local_strips``)."""
+    _strip_loads_of_tables(rows, n, cpar[CP_ESTAR], tables)
 
 
 @jit
@@ -660,8 +623,8 @@ def strip_wheel_contact(
     wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
     cpar, tables, ktable, creep_p, buf, out,
 ):  # fmt: skip
-    """:func:`wheel_contact` with a strip normal model (``tables``: the strip kernels'
-    ``StripTables``; ``cpar[CP_NORMAL]`` picks elastic_strips, else kik_piotrowski).
+    """:func:`wheel_contact` with a strip normal model (``tables``: ``StripTables`` for
+    elastic_strips, ``LocalStripTables`` for kik_piotrowski; :func:`strip_normal_loads`).
 
     The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
     model, Hunt-Crossley damping strip by strip on each strip's approach rate, the
@@ -881,6 +844,32 @@ def strip_wheel_contact(
         buf[nrow, F_GAP] = tread_gap
         nrow += 1
     return nrow
+
+
+#: the fields of each normal model's tables (``bogiesim.contact.hertz.HertzTable``,
+#: ``bogiesim.contact.strips.StripTables`` and ``LocalStripTables``; a test holds them
+#: equal): they choose the model (:func:`wheel_contact`, :func:`strip_normal_loads`)
+HERTZ_TABLE_FIELDS = ("du", "max_ratio", "lnm", "lnn", "lnr")
+ELASTIC_STRIP_TABLE_FIELDS = (
+    "scale", "z_max", "c_inf", "k1", "zk", "kscale", "kappa", "eps", "slo"
+)  # fmt: skip
+LOCAL_STRIP_TABLE_FIELDS = ("kscale", "kappa", "eps", "slo")  # kik_piotrowski's
+
+#: position of the tables among wheel_contact's arguments
+_TABLES_ARG = 18
+#: wheel_contact's model, by its tables
+_contact_of_tables = choose_by_tables(
+    _TABLES_ARG,
+    {
+        HERTZ_TABLE_FIELDS: hertz_wheel_contact,
+        ELASTIC_STRIP_TABLE_FIELDS: strip_wheel_contact,
+        LOCAL_STRIP_TABLE_FIELDS: strip_wheel_contact,
+    },
+)
+#: the strip loads' model, by its tables (strip_normal_loads' argument at 3)
+_strip_loads_of_tables = choose_by_tables(
+    3, {ELASTIC_STRIP_TABLE_FIELDS: solve_strips, LOCAL_STRIP_TABLE_FIELDS: local_strips}
+)
 
 
 @jit

@@ -58,6 +58,18 @@ class StripTables(NamedTuple):
     slo: np.ndarray
 
 
+class LocalStripTables(NamedTuple):
+    """The fields of :class:`StripTables` that kik_piotrowski's strips read (the Hertz
+    ellipse's kappa and shape factors, ``_strips_kernel._kappa`` and ``_shape_factors``);
+    the elastic strips' half-space kernels are left out, so that a kik_piotrowski run does
+    not compile the elastic strips (``_wheel_contact_kernel.strip_normal_loads``)."""
+
+    kscale: float
+    kappa: np.ndarray
+    eps: np.ndarray
+    slo: np.ndarray
+
+
 #: kappa table: r = B/A up to 1e4 (the Hertz table's range)
 KAPPA_SIZE = 2049
 KAPPA_TMAX = 1e4 / (1.0 + 1e4)
@@ -136,6 +148,12 @@ def strip_tables(size: int = TABLE_SIZE) -> StripTables:
         np.ascontiguousarray(zk), float((KAPPA_SIZE - 1) / KAPPA_TMAX), np.ascontiguousarray(kap),
         np.ascontiguousarray(shape[:, 0]), np.ascontiguousarray(shape[:, 1]),
     )  # fmt: skip
+
+
+def local_strip_tables() -> LocalStripTables:
+    """kik_piotrowski's part of :func:`strip_tables` (the same arrays, not copies)."""
+    t = strip_tables()
+    return LocalStripTables(t.kscale, t.kappa, t.eps, t.slo)
 
 
 @dataclass(frozen=True)
