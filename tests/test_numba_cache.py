@@ -61,3 +61,19 @@ def test_numba_caches_into_the_digest_directory():
 
     assert numba.config.CACHE_DIR == str(_numba.kernel_cache_dir())
     assert hertz_from_penetration._cache._cache_path.startswith(numba.config.CACHE_DIR)
+
+
+def test_is_cached_answers_for_the_types_of_given_arguments():
+    """A kernel compiled once per normal-contact model has one cached version per model: the
+    compile notice asks for the one a run needs (bogiesim.sweep.worker.run_kernels)."""
+    import numpy as np
+
+    from bogiesim.contact._hertz_kernel import hertz_from_penetration
+    from bogiesim.contact.hertz import hertz_table
+
+    args = (2e-5, 1.0, 5.0, 1.15e11, hertz_table())
+    hertz_from_penetration(*args)  # compiled or loaded: in the cache now
+    assert _numba.is_cached(hertz_from_penetration)
+    assert _numba.is_cached(hertz_from_penetration, args)
+    never = (np.int8(1), *args[1:])  # a signature no caller compiles
+    assert not _numba.is_cached(hertz_from_penetration, never)

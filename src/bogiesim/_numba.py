@@ -131,14 +131,20 @@ def compiled_entry(dispatcher, args: tuple):
         return dispatcher
 
 
-def is_cached(dispatcher) -> bool:
-    """Whether a kernel has an up-to-date compiled version in numba's on-disk cache.
+def is_cached(dispatcher, args: tuple | None = None) -> bool:
+    """Whether a kernel has an up-to-date compiled version in numba's on-disk cache: one for
+    the types of ``args`` if given (a kernel compiled per normal-contact model has one per
+    model), else any.
 
     Reads numba's cache index (private API: any failure answers False, which only costs a
     needless notice).
     """
     try:
-        return bool(dispatcher._cache._cache_file._load_index())
+        index = dispatcher._cache._cache_file._load_index()
+        if args is None:
+            return bool(index)
+        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        return any(key[0] == signature for key in index)
     except Exception:
         return False
 
@@ -146,11 +152,13 @@ def is_cached(dispatcher) -> bool:
 def compile_notice(dispatchers, seconds: float, stream=None) -> bool:
     """Print one line before a first run compiles: what happens and about how long.
 
-    ``dispatchers`` are the kernels the command calls first; the notice is printed when any
-    of them has no cached compiled version (a first run after install or after a kernel
-    changed). Returns whether it was printed.
+    ``dispatchers`` are the kernels the command calls first, each a dispatcher or a pair
+    (dispatcher, arguments) for a version for those arguments' types; the notice is printed
+    when any of them has no cached compiled version (a first run after install, after a
+    kernel changed or with another normal-contact model). Returns whether it was printed.
     """
-    if all(is_cached(d) for d in dispatchers):
+    pairs = [d if isinstance(d, tuple) else (d, None) for d in dispatchers]
+    if all(is_cached(d, args) for d, args in pairs):
         return False
     print(
         f"compiling numba kernels (first run only, about {seconds:.0f} s; cached afterwards)",

@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     from bogiesim.simulation.model import build_model
     from bogiesim.simulation.results import FINISHED_STATUSES, load_results, result_destination
     from bogiesim.simulation.simulate import end_time, run_scenario
-    from bogiesim.sweep.worker import COLD_COMPILE_S, kernels
+    from bogiesim.sweep.worker import COLD_COMPILE_S, run_kernels
 
     scenario = load_scenario(args.scenario)  # validated before anything is written
     _check_type(scenario, args.scenario)
@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         check_output_folder(figures, "--plot folder")
     model = build_model(scenario)
-    if compile_notice(kernels("run"), seconds=COLD_COMPILE_S):
+    if compile_notice(run_kernels(model), seconds=COLD_COMPILE_S):
         with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
             _compile(model)
     t_end = end_time(model, scenario.run.end_time(model.track.length))

@@ -71,7 +71,8 @@ DYNAMICS_DS0 = 1.5e-3  # [m]
 DYNAMICS_WFINE = 0.35e-3  # [m]
 DYNAMICS_STRIP_NX = 10
 
-#: normal-contact model name -> integer id read by the kernel (``cpar[CP_NORMAL]``):
+#: normal-contact model name -> integer id (``cpar[CP_NORMAL]``; bogiesim.contact.tables.
+#: contact_tables gives the model's tables, whose type chooses the compiled model):
 #: Hertz at every gap minimum; the elastic strips; the local strip model (docs/contact_mechanics.md)
 NORMAL_MODELS: dict[str, int] = {
     "hertz": NORMAL_HERTZ,

@@ -76,8 +76,11 @@ def warm_up(kind: str) -> float:
 #: estimate): 12.5-15 s measured before the compiled integrator, whose block loop adds about
 #: 15 s (measured 2026-12-15 on a loaded machine: a 3 m run cold 43 s with RK45, 58 s DOPRI5);
 #: then (issue 12, the block loop's layers inlined) a 3 m run cold 60.6 s of CPU against
-#: 66.4 s before and 3.2 s warm (2 shared cores at load 6: wall 4x longer, niced)
-COLD_COMPILE_S = 55
+#: 66.4 s before and 3.2 s warm (2 shared cores at load 6: wall 4x longer, niced); then
+#: (issue 12, only the run's own normal model compiled) 35-38 s of CPU with the default
+#: kik_piotrowski and 20-24 s with Hertz, against 49-53 s before for either and 1.5-2.4 s
+#: warm (benchmarks/bench_startup.py; the estimate is the default model's, less the warm run)
+COLD_COMPILE_S = 35
 
 
 def warm_up_model(model) -> None:
@@ -103,6 +106,17 @@ def kernels(kind: str) -> list:
     from bogiesim.simulation import _dopri5_kernel, _rhs_kernel
 
     return [_rhs_kernel.rhs_kernel, _dopri5_kernel.advance]
+
+
+def run_kernels(model) -> list:
+    """:func:`kernels` of a run of ``model``, the right-hand side with its arguments: it is
+    compiled once per normal-contact model (its tables' type), so a version for another
+    model in the cache is not this run's."""
+    from bogiesim.simulation import _dopri5_kernel, _rhs_kernel
+
+    y = model.nominal_state()
+    rhs_args = (0.0, y, y, *model.new_records(), *model.kernel_args())
+    return [(_rhs_kernel.rhs_kernel, rhs_args), _dopri5_kernel.advance]
 
 
 def peak_memory() -> int:
