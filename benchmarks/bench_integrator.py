@@ -87,30 +87,27 @@ def wheel_poses(model, t: float, y: np.ndarray) -> list[tuple]:
 
 
 @jit
-def _time_contacts(poses, sides, wheel, rail, wr, cpar, htable, ktable, creep_p, buf, kout):
-    """One pass of ``wheel_contact`` over the poses."""
+def _time_contacts(poses, sides, wheel, rail, wr, cpar, htable, ktable, creep_p, buf, kout, part):
+    """One pass over the poses of ``wheel_contact`` (``part`` 0) or of Hertz's contact
+    geometry, the contact search (1; the strip models' is :func:`_time_strip_state`)."""
     acc = 0.0
     for i in range(poses.shape[0]):
         p = poses[i]
-        acc += wheel_contact(wheel, rail, wr[sides[i]], p[0], p[1], p[2], p[3], p[4], p[5],
-                             p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], cpar, htable,
-                             ktable, creep_p, buf, kout)  # fmt: skip
+        w = wr[sides[i]]
+        if part == 0:
+            acc += wheel_contact(wheel, rail, w, p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                                 p[7], p[8], p[9], p[10], p[11], p[12], p[13], cpar, htable,
+                                 ktable, creep_p, buf, kout)  # fmt: skip
+        else:
+            acc += search_minima(wheel, rail, w, p[1], p[2], p[3], p[4], True, buf)
     return acc
 
 
 @jit
-def _time_search(poses, sides, wheel, rail, wr, cpar, htable, ktable, creep_p, buf, kout):
-    """One pass of Hertz's contact geometry (the contact search) over the poses."""
-    acc = 0.0
-    for i in range(poses.shape[0]):
-        p = poses[i]
-        acc += search_minima(wheel, rail, wr[sides[i]], p[1], p[2], p[3], p[4], True, buf)
-    return acc
-
-
-@jit
-def _time_strip_state(poses, sides, wheel, rail, wr, cpar, htable, ktable, creep_p, buf, kout):
-    """One pass of the strip models' contact geometry (``strip_state``) over the poses."""
+def _time_strip_state(poses, sides, wheel, rail, wr, cpar, htable, ktable, creep_p, buf, kout,
+                      part):  # fmt: skip
+    """One pass of the strip models' contact geometry (``strip_state``) over the poses
+    (``part`` unused: the parameters of :func:`_time_contacts`)."""
     rows = np.empty((MAXSTRIPS, NS))
     qd = np.empty(MAXSTRIPS)
     st = np.empty((MAXSTRIPS, NST))
@@ -196,10 +193,10 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
     args = model.kernel_args()
     # compile, then time interleaved
     _time_kernel(ts[:1], ys[:1], dydt, *rec, args)
-    # (each model's geometry timer: compiled for its own tables only)
-    geometry = _time_search if int(cpar[CP_NORMAL]) == NORMAL_HERTZ else _time_strip_state
-    _time_contacts(poses[:1], sides[:1], *cargs, buf, kout)
-    geometry(poses[:1], sides[:1], *cargs, buf, kout)
+    # (the strip models' geometry in a loop of its own: it compiles only for their tables)
+    geometry = _time_contacts if int(cpar[CP_NORMAL]) == NORMAL_HERTZ else _time_strip_state
+    _time_contacts(poses[:1], sides[:1], *cargs, buf, kout, 0)
+    geometry(poses[:1], sides[:1], *cargs, buf, kout, 1)
     bs = [body_states(model, t, y) for t, y in states]
     frs, poss, vels = (np.array([b[i] for b in bs]) for i in range(3))
     a = model.arrays
@@ -212,10 +209,11 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
             x / n * 1e6 for x in _best(lambda: _time_kernel(ts, ys, dydt, *rec, args), 1)
         ]
         parts["contacts"] += [
-            x / n * 1e6 for x in _best(lambda: _time_contacts(poses, sides, *cargs, buf, kout), 1)
+            x / n * 1e6
+            for x in _best(lambda: _time_contacts(poses, sides, *cargs, buf, kout, 0), 1)
         ]
         parts["contact geometry"] += [
-            x / n * 1e6 for x in _best(lambda: geometry(poses, sides, *cargs, buf, kout), 1)
+            x / n * 1e6 for x in _best(lambda: geometry(poses, sides, *cargs, buf, kout, 1), 1)
         ]
         parts["suspension"] += [x / n * 1e6 for x in _best(lambda: _time_springs(*sargs), 1)]
 
