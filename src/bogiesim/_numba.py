@@ -88,26 +88,31 @@ def choose_by_tables(position: int, implementations: dict):
     parameter list), the one for the tables passed at ``position``: a NamedTuple whose field
     names are the key. numba makes the choice when it compiles a caller (an ``overload``), so
     a caller compiles only the implementation its tables select; a branch on a value, such as
-    a model id, would compile every implementation into every caller.
+    a model id, would compile every implementation into every caller. Called from Python (the
+    kernels as plain Python, ``NUMBA_DISABLE_JIT=1``) it makes the same choice at each call.
 
     The implementations are compiled for the caller without their own cache files (they
     would share those of the jitted function, whose Python entry would then load a version
     compiled without one, and crash); the caller's cache holds them.
     """
 
-    def choose(*args):
-        raise NotImplementedError(
-            "only compiled code calls this (bogiesim._numba.choose_by_tables)"
+    def unknown(tables) -> str:
+        return (
+            f"tables {tables} match no implementation (their fields must be one of "
+            f"{list(implementations)})"
         )
+
+    def choose(*args):
+        fields = tuple(getattr(args[position], "_fields", ()))
+        if fields not in implementations:
+            raise TypeError(unknown(type(args[position]).__name__))
+        return implementations[fields](*args)
 
     @overload(choose, jit_options={**JIT_OPTIONS, "cache": False}, strict=False)
     def _implementation(*args):
         fields = tuple(getattr(args[position], "fields", ()))
         if fields not in implementations:
-            raise TypingError(
-                f"tables {args[position]} match no implementation (their fields must be one "
-                f"of {list(implementations)})"
-            )
+            raise TypingError(unknown(args[position]))
         return implementations[fields].py_func
 
     return choose
