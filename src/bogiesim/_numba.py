@@ -34,6 +34,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numba
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -110,13 +112,51 @@ def prune_old_kernel_caches(current: Path, now: float | None = None) -> list[Pat
 numba.config.CACHE_DIR = str(kernel_cache_dir())
 prune_old_kernel_caches(Path(numba.config.CACHE_DIR))
 
+#: numba's options of every kernel (also the ``jit_options`` of a kernel's ``overload``)
+JIT_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+
 #: decorator for scalar/array kernels: ``@jit``
-jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+jit = numba.njit(**JIT_OPTIONS)
 
 #: decorator for small helpers called in hot loops: inlined into the caller at
 #: numba-IR level, so that no call boundary makes numba reference-count the
 #: array arguments (the contact-search strip loop, measured)
-jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+jit_inline = numba.njit(**JIT_OPTIONS, inline="always")
+
+
+def choose_by_tables(position: int, implementations: dict):
+    """A function for kernels that calls, among ``implementations`` (jitted functions of one
+    parameter list), the one for the tables passed at ``position``: a NamedTuple whose field
+    names are the key. numba makes the choice when it compiles a caller (an ``overload``), so
+    a caller compiles only the implementation its tables select; a branch on a value, such as
+    a model id, would compile every implementation into every caller. Called from Python (the
+    kernels as plain Python, ``NUMBA_DISABLE_JIT=1``) it makes the same choice at each call.
+
+    The implementations are compiled for the caller without their own cache files (they
+    would share those of the jitted function, whose Python entry would then load a version
+    compiled without one, and crash); the caller's cache holds them.
+    """
+
+    def unknown(tables) -> str:
+        return (
+            f"tables {tables} match no implementation (their fields must be one of "
+            f"{list(implementations)})"
+        )
+
+    def choose(*args):
+        fields = tuple(getattr(args[position], "_fields", ()))
+        if fields not in implementations:
+            raise TypeError(unknown(type(args[position]).__name__))
+        return implementations[fields](*args)
+
+    @overload(choose, jit_options={**JIT_OPTIONS, "cache": False}, strict=False)
+    def _implementation(*args):
+        fields = tuple(getattr(args[position], "fields", ()))
+        if fields not in implementations:
+            raise TypingError(unknown(args[position]))
+        return implementations[fields].py_func
+
+    return choose
 
 
 def compiled_entry(dispatcher, args: tuple):
@@ -137,14 +177,20 @@ def compiled_entry(dispatcher, args: tuple):
         return dispatcher
 
 
-def is_cached(dispatcher) -> bool:
-    """Whether a kernel has an up-to-date compiled version in numba's on-disk cache.
+def is_cached(dispatcher, args: tuple | None = None) -> bool:
+    """Whether a kernel has an up-to-date compiled version in numba's on-disk cache: one for
+    the types of ``args`` if given (a kernel compiled per normal-contact model has one per
+    model), else any.
 
     Reads numba's cache index (private API: any failure answers False, which only costs a
     needless notice).
     """
     try:
-        return bool(dispatcher._cache._cache_file._load_index())
+        index = dispatcher._cache._cache_file._load_index()
+        if args is None:
+            return bool(index)
+        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        return any(key[0] == signature for key in index)
     except Exception:
         return False
 
@@ -152,11 +198,13 @@ def is_cached(dispatcher) -> bool:
 def compile_notice(dispatchers, seconds: float, stream=None) -> bool:
     """Print one line before a first run compiles: what happens and about how long.
 
-    ``dispatchers`` are the kernels the command calls first; the notice is printed when any
-    of them has no cached compiled version (a first run after install or after a kernel
-    changed). Returns whether it was printed.
+    ``dispatchers`` are the kernels the command calls first, each a dispatcher or a pair
+    (dispatcher, arguments) for a version for those arguments' types; the notice is printed
+    when any of them has no cached compiled version (a first run after install, after a
+    kernel changed or with another normal-contact model). Returns whether it was printed.
     """
-    if all(is_cached(d) for d in dispatchers):
+    pairs = [d if isinstance(d, tuple) else (d, None) for d in dispatchers]
+    if all(is_cached(d, args) for d, args in pairs):
         return False
     print(
         f"compiling numba kernels (first run only, about {seconds:.0f} s; cached afterwards)",

@@ -6,7 +6,8 @@ bogie model and the flange-contact rig (:mod:`bogiesim.experiments.flange_contac
 the contact with one and the same code: contact search, creepages from the velocity of the
 wheel material point minus the rail material point, the contact-plane axes t1/t2, Hertz with
 Hunt-Crossley damping, the creep forces, and the force and moment on the wheelset and on the
-spin body of the point's region.
+spin body of the point's region. Numba compiles only the normal model whose tables a caller
+passes (:func:`wheel_contact`).
 
 Frames and signs: ``docs/architecture.md`` (x forward, y right, z down). All positions and
 velocities are in the **local track frame** under the wheelset (the frame that follows the
@@ -20,7 +21,7 @@ import math
 
 import numpy as np
 
-from bogiesim._numba import jit, jit_inline
+from bogiesim._numba import choose_by_tables, jit, jit_inline
 from bogiesim.contact._creep_kernel import FASTSIM, creep_forces
 from bogiesim.contact._fastsim_kernel import (
     NSF,
@@ -57,7 +58,6 @@ from bogiesim.contact.fields import (
     CP_HC,
     CP_MU_FLANGE,
     CP_MU_TREAD,
-    CP_NORMAL,
     CP_NU,
     CP_NX,
     CP_NY,
@@ -84,8 +84,6 @@ from bogiesim.contact.fields import (
     F_YTRACK,
     F_Z,
     MAXPTS,
-    NORMAL_ELASTIC_STRIPS,
-    NORMAL_HERTZ,
     REGION_TREAD,
     WR_D,
     WR_SIDE,
@@ -135,51 +133,18 @@ def cross(ax, ay, az, bx, by, bz):
 
 @jit
 def wheel_contact(
-    wheel,
-    rail,
-    wr,
-    xw,
-    yl,
-    zl,
-    rl,
-    wl,
-    vxw,
-    vyl,
-    vzl,
-    vrl,
-    vwl,
-    om_tread,
-    om_flange,
-    V,
-    kap,
-    cpar,
-    htable,
-    ktable,
-    creep_p,
-    buf,
-    out,
-):
-    """Contact points and forces of one wheel on its rail; returns the number of points.
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, htable, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """Contact points and forces of one wheel on its rail; returns the number of rows filled.
 
-    Runs the contact search (``search_minima`` with open minima, so that ``buf`` also holds
-    the gaps of points not in contact, for the wheel-lift criterion) and, for every point
-    with penetration > 0, computes (``docs/dynamics.md``, "Contact"):
-
-    - the velocity of the wheel material point, v_w = v_c + (ω_ws - Ω e_axle) × r, with
-      ω_ws = (φ̇, 0, ψ̇) the wheelset's roll and yaw rates and Ω the spin rate of the body the
-      point belongs to (tread or flange region), and of the rail material point, fixed to the
-      ground: v_r = -V (1 - κ y) e_x - V κ x e_y in the frame moving at V along the track;
-    - the normal force N = N_Hertz(δ) (1 + α δ̇) (Hertz, Hunt & Crossley 1975 damping on the
-      approach rate δ̇ = -(v_w - v_r)·n);
-    - the contact-plane axes t1 = e_x - (e_x·n) n (normalised), t2 = n × t1, the creepages
-      ξ = Δv·t1 / V, η = Δv·t2 / V (Kalker's convention: slip of the wheel relative to the
-      rail over the rolling speed) and the spin φ = (ω_wheel + V κ e_z)·n / V (the absolute
-      angular velocity of the wheel body along n; the rail does not turn);
-    - the creep forces (Fx, Fy, Mz) of the chosen model (``creep_forces``) with the region's
-      friction coefficient;
-    - the total force F = N n + Fx t1 + Fy t2 on the wheel, its moment about the wheelset
-      centre r × F + Mz n, the axial part (M·e_axle) that acts on the spin body, and the
-      friction power P = -V (Fx ξ + Fy η + Mz φ).
+    The normal-contact model is the one whose tables ``htable`` are, a choice numba makes
+    when it compiles a caller (``_contact_of_tables``, ``bogiesim._numba.choose_by_tables``):
+    Hertz's table (``HertzTable``) :func:`hertz_wheel_contact`, Hertz at every gap minimum;
+    the strip models' tables (``StripTables`` elastic_strips, ``LocalStripTables``
+    kik_piotrowski) :func:`strip_wheel_contact`. A run thus compiles only its own model;
+    ``bogiesim.contact.tables.contact_tables(cpar)`` gives the tables of the model ``cpar``
+    names.
 
     Parameters
     ----------
@@ -209,8 +174,8 @@ def wheel_contact(
         [-], Hunt-Crossley damping factor α [s/m], creep model id
         (``bogiesim.contact.creep.MODELS``), FASTSIM grid, normal-contact model id.
     htable, ktable : tables
-        Contact tables (``bogiesim.contact.tables.contact_tables``: Hertz's and the strip
-        models') and Kalker's coefficient table (``bogiesim.contact.kalker``).
+        The normal model's tables (``bogiesim.contact.tables.contact_tables``: Hertz's or the
+        strip models') and Kalker's coefficient table (``bogiesim.contact.kalker``).
     creep_p : float64[2, np]
         Creep model parameters of the tread (row 0) and flange (row 1) regions.
     buf : float64[MAXPTS, NFIELDS]
@@ -224,6 +189,39 @@ def wheel_contact(
     npts : int
         Number of rows of ``buf`` and ``out`` filled (points in contact and open minima).
     """
+    return _contact_of_tables(
+        wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V,
+        kap, cpar, htable, ktable, creep_p, buf, out,
+    )  # fmt: skip
+
+
+@jit
+def hertz_wheel_contact(
+    wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
+    cpar, htable, ktable, creep_p, buf, out,
+):  # fmt: skip
+    """:func:`wheel_contact` with Hertz at every gap minimum (``htable``: Hertz's table).
+
+    Runs the contact search (``search_minima`` with open minima, so that ``buf`` also holds
+    the gaps of points not in contact, for the wheel-lift criterion) and, for every point
+    with penetration > 0, computes (``docs/dynamics.md``, "Contact"):
+
+    - the velocity of the wheel material point, v_w = v_c + (ω_ws - Ω e_axle) × r, with
+      ω_ws = (φ̇, 0, ψ̇) the wheelset's roll and yaw rates and Ω the spin rate of the body the
+      point belongs to (tread or flange region), and of the rail material point, fixed to the
+      ground: v_r = -V (1 - κ y) e_x - V κ x e_y in the frame moving at V along the track;
+    - the normal force N = N_Hertz(δ) (1 + α δ̇) (Hertz, Hunt & Crossley 1975 damping on the
+      approach rate δ̇ = -(v_w - v_r)·n);
+    - the contact-plane axes t1 = e_x - (e_x·n) n (normalised), t2 = n × t1, the creepages
+      ξ = Δv·t1 / V, η = Δv·t2 / V (Kalker's convention: slip of the wheel relative to the
+      rail over the rolling speed) and the spin φ = (ω_wheel + V κ e_z)·n / V (the absolute
+      angular velocity of the wheel body along n; the rail does not turn);
+    - the creep forces (Fx, Fy, Mz) of the chosen model (``creep_forces``) with the region's
+      friction coefficient;
+    - the total force F = N n + Fx t1 + Fy t2 on the wheel, its moment about the wheelset
+      centre r × F + Mz n, the axial part (M·e_axle) that acts on the spin body, and the
+      friction power P = -V (Fx ξ + Fy η + Mz φ).
+    """
     estar = cpar[CP_ESTAR]
     gmod = cpar[CP_GMOD]
     nu = cpar[CP_NU]
@@ -233,11 +231,6 @@ def wheel_contact(
     model = int(cpar[CP_CREEP])
     nx = int(cpar[CP_NX])
     ny = int(cpar[CP_NY])
-    if int(cpar[CP_NORMAL]) != NORMAL_HERTZ:
-        return strip_wheel_contact(
-            wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange,
-            V, kap, cpar, htable, ktable, creep_p, buf, out,
-        )  # fmt: skip
     npts = search_minima(wheel, rail, wr, yl, zl, rl, wl, True, buf)
     # axle direction in local track axes (roll about x, then yaw about z)
     cr, sr = math.cos(rl), math.sin(rl)
@@ -507,11 +500,10 @@ def strip_state(
 
 @jit
 def strip_normal_loads(rows, n, cpar, tables):
-    """Strip loads S_Q, S_L of the chosen strip normal model (``cpar[CP_NORMAL]``)."""
-    if int(cpar[CP_NORMAL]) == NORMAL_ELASTIC_STRIPS:
-        solve_strips(rows, n, cpar[CP_ESTAR], tables)
-    else:
-        local_strips(rows, n, cpar[CP_ESTAR], tables)
+    """Strip loads S_Q, S_L of the strip normal model whose tables are passed (a choice made
+    when numba compiles: ``StripTables`` elastic_strips' ``solve_strips``,
+    ``LocalStripTables`` kik_piotrowski's ``local_strips``)."""
+    _strip_loads_of_tables(rows, n, cpar[CP_ESTAR], tables)
 
 
 @jit
@@ -640,7 +632,8 @@ def strip_wheel_contact(
     wheel, rail, wr, xw, yl, zl, rl, wl, vxw, vyl, vzl, vrl, vwl, om_tread, om_flange, V, kap,
     cpar, tables, ktable, creep_p, buf, out,
 ):  # fmt: skip
-    """:func:`wheel_contact` with a strip normal model (``cpar[CP_NORMAL]`` != hertz).
+    """:func:`wheel_contact` with a strip normal model (``tables``: ``StripTables`` for
+    elastic_strips, ``LocalStripTables`` for kik_piotrowski; :func:`strip_normal_loads`).
 
     The strips of the wheel (``_strips_kernel.strip_geometry``), their loads by the chosen
     model, Hunt-Crossley damping strip by strip on each strip's approach rate, the
@@ -860,6 +853,32 @@ def strip_wheel_contact(
         buf[nrow, F_GAP] = tread_gap
         nrow += 1
     return nrow
+
+
+#: the fields of each normal model's tables (``bogiesim.contact.hertz.HertzTable``,
+#: ``bogiesim.contact.strips.StripTables`` and ``LocalStripTables``; a test holds them
+#: equal): they choose the model (:func:`wheel_contact`, :func:`strip_normal_loads`)
+HERTZ_TABLE_FIELDS = ("du", "max_ratio", "lnm", "lnn", "lnr")
+ELASTIC_STRIP_TABLE_FIELDS = (
+    "scale", "z_max", "c_inf", "k1", "zk", "kscale", "kappa", "eps", "slo"
+)  # fmt: skip
+LOCAL_STRIP_TABLE_FIELDS = ("kscale", "kappa", "eps", "slo")  # kik_piotrowski's
+
+#: position of the tables among wheel_contact's arguments
+_TABLES_ARG = 18
+#: wheel_contact's model, by its tables
+_contact_of_tables = choose_by_tables(
+    _TABLES_ARG,
+    {
+        HERTZ_TABLE_FIELDS: hertz_wheel_contact,
+        ELASTIC_STRIP_TABLE_FIELDS: strip_wheel_contact,
+        LOCAL_STRIP_TABLE_FIELDS: strip_wheel_contact,
+    },
+)
+#: the strip loads' model, by its tables (strip_normal_loads' argument at 3)
+_strip_loads_of_tables = choose_by_tables(
+    3, {ELASTIC_STRIP_TABLE_FIELDS: solve_strips, LOCAL_STRIP_TABLE_FIELDS: local_strips}
+)
 
 
 @jit

@@ -1,43 +1,35 @@
-"""All tables of the per-wheel contact kernel in one numba-friendly tuple.
+"""The tables of the per-wheel contact kernel for a normal-contact model.
 
-:func:`contact_tables` merges the Hertz coefficient table (:func:`bogiesim.contact.hertz.
-hertz_table`) and the strip-model tables (:func:`bogiesim.contact.strips.strip_tables`) into
-one NamedTuple, the ``htable`` argument of ``_wheel_contact_kernel.wheel_contact``: the Hertz
-kernels read its fields ``du, max_ratio, lnm, lnn, lnr``, the strip kernels the others (both
-access their tables by attribute, so the merged tuple serves both).
+``_wheel_contact_kernel.wheel_contact`` computes the normal model whose tables it receives
+(its ``htable`` argument): Hertz's coefficient table (:func:`bogiesim.contact.hertz.
+hertz_table`) for ``hertz``, the strip kernels' tables (:func:`bogiesim.contact.strips.
+strip_tables`) for ``elastic_strips``, the part of them that the local model reads
+(:func:`bogiesim.contact.strips.local_strip_tables`) for ``kik_piotrowski``. numba makes
+the choice from the tables' type when it compiles a caller, so that a run compiles only its
+own model. :func:`contact_tables` pairs the tables with the contact parameters that name the
+model: build both from the same ``cpar``.
 """
 
 from __future__ import annotations
 
-import functools
-from typing import NamedTuple
-
 import numpy as np
 
-from bogiesim.contact.hertz import hertz_table
-from bogiesim.contact.strips import strip_tables
+from bogiesim.contact.fields import CP_NORMAL, NORMAL_ELASTIC_STRIPS, NORMAL_HERTZ
+from bogiesim.contact.hertz import HertzTable, hertz_table
+from bogiesim.contact.strips import (
+    LocalStripTables,
+    StripTables,
+    local_strip_tables,
+    strip_tables,
+)
 
 
-class ContactTables(NamedTuple):
-    """Fields of ``HertzTable`` then of ``StripTables`` (see there)."""
-
-    du: float
-    max_ratio: float
-    lnm: np.ndarray
-    lnn: np.ndarray
-    lnr: np.ndarray
-    scale: float
-    z_max: float
-    c_inf: float
-    k1: np.ndarray
-    zk: np.ndarray
-    kscale: float
-    kappa: np.ndarray
-    eps: np.ndarray
-    slo: np.ndarray
-
-
-@functools.lru_cache(maxsize=1)
-def contact_tables() -> ContactTables:
-    """Build (once) the merged tables."""
-    return ContactTables(*hertz_table(), *strip_tables())
+def contact_tables(cpar: np.ndarray) -> HertzTable | StripTables | LocalStripTables:
+    """The tables of the normal-contact model that the contact parameters ``cpar`` name
+    (``cpar[CP_NORMAL]``, from ``bogiesim.contact.parameters.contact_parameters``): Hertz's
+    for hertz, the strip kernels' for elastic_strips, their local part for kik_piotrowski
+    (their arrays built once)."""
+    normal = int(cpar[CP_NORMAL])
+    if normal == NORMAL_HERTZ:
+        return hertz_table()
+    return strip_tables() if normal == NORMAL_ELASTIC_STRIPS else local_strip_tables()
