@@ -1,5 +1,5 @@
-"""The compiled embedded Runge-Kutta integrators (``run.solver.method: DOPRI5``, ``BS23``;
-``step_control: standard | pi``) against scipy's RK45, their reference.
+"""The compiled integrators (``run.solver.method: DOPRI5``, ``BS23``; ``step_control:
+standard | pi``; and ``RKC``, tests/test_rkc.py) against scipy's RK45, their reference.
 
 DOPRI5 and BS23 implement the tableau, error norm, step control, initial step and dense
 output of scipy's RK45 and RK23 (Dormand & Prince 1980; Bogacki & Shampine 1989; Hairer,
@@ -211,10 +211,10 @@ def rk45_records(tmp_path_factory):
     return record
 
 
-#: the compiled methods and step controls held to RK45: the default (BS23, PI) and the
-#: first compiled default (DOPRI5, scipy's control); DOPRI5 with PI steps as the PI formula
-#: says (test_compiled_steps_are_the_references)
-COMPILED = [("BS23", "pi"), ("DOPRI5", "standard")]
+#: the compiled methods and step controls held to RK45: the default (BS23, PI), the first
+#: compiled default (DOPRI5, scipy's control) and RKC (its own control, rkc.f's); DOPRI5
+#: with PI steps as the PI formula says (test_compiled_steps_are_the_references)
+COMPILED = [("BS23", "pi"), ("DOPRI5", "standard"), ("RKC", "standard")]
 
 
 @pytest.mark.slow

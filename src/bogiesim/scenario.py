@@ -451,21 +451,23 @@ class InitialConditions:
     )
 
 
-#: the compiled integrators (bogiesim.simulation.simulate.COMPILED_METHODS)
+#: the compiled integrators with the PI step control (bogiesim.simulation.simulate.COMPILED_METHODS)
 COMPILED_SOLVERS = ("BS23", "DOPRI5")
 
 
 @dataclass(frozen=True)
 class SolverSettings:
-    """Integrator settings: a compiled method (DOPRI5, BS23) or a scipy.integrate.solve_ivp
-    method."""
+    """Integrator settings: a compiled method (BS23, DOPRI5, RKC) or a
+    scipy.integrate.solve_ivp method."""
 
     method: str = param(
         "BS23",
-        choices=("BS23", "DOPRI5", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
+        choices=("BS23", "DOPRI5", "RKC", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
         doc="BS23: compiled Bogacki-Shampine 3(2), scipy RK23's method without Python per "
-        "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's (both held to RK45 by a "
-        "test); the others scipy's solve_ivp (docs/dynamics.md)",
+        "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's; RKC: compiled "
+        "Runge-Kutta-Chebyshev (Sommeijer, Shampine & Verwer 1997), stages grown with the "
+        "stiffness (all three held to RK45 by a test); the others scipy's solve_ivp "
+        "(docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")
     atol: float = param(1e-6, positive=True, max=1e-2, unit="state units", doc="absolute tolerance")
@@ -482,10 +484,12 @@ class SolverSettings:
 
     def _check(self, fail) -> None:
         if self.step_control == "pi" and self.method not in COMPILED_SOLVERS:
+            rkc = self.method == "RKC"
+            whose = "RKC has its own (rkc.f's)" if rkc else f"scipy's {self.method}"
             fail(
                 "step_control",
                 f"{self.step_control!r} is for the compiled methods "
-                f"({', '.join(COMPILED_SOLVERS)}); scipy's {self.method} takes standard",
+                f"({', '.join(COMPILED_SOLVERS)}); {whose} takes standard",
             )
 
 

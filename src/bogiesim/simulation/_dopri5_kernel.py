@@ -69,6 +69,8 @@ TOO_SMALL_STEP = 3
 NON_FINITE = 4
 #: a wheelset's lateral displacement passed the blow-up guard
 LATERAL = 5
+#: (internal) the step's samples are written: take the next step
+GO_ON = -1
 
 # ---- the integrator's state vector ``st`` (float64) -------------------------------------
 ST_T = 0  # time reached [s]
@@ -127,6 +129,71 @@ def _max_lift(rec_w):
             if rec_w[iw, js, W_LIFT] > m:
                 m = rec_w[iw, js, W_LIFT]
     return m
+
+
+@jit_inline
+def state_check(st, y, lateral_dofs, lateral_stop):
+    """After an accepted step: ``NON_FINITE`` for a non-finite state, ``LATERAL`` (the
+    largest displacement into ``st[ST_LATERAL]``) past the blow-up guard, else GO_ON."""
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return NON_FINITE
+    worst = 0.0
+    for j in range(lateral_dofs.shape[0]):
+        worst = max(worst, abs(y[lateral_dofs[j]]))
+    if worst > lateral_stop:
+        st[ST_LATERAL] = worst
+        return LATERAL
+    return GO_ON
+
+
+@jit_inline
+def step_samples(
+    st, y, y_old, q, sample_t, lift_limit, out_t, out_y, out_dydt, out_rec, step_t, step_y,
+    step_nsamp, cnt, t_bound, rec, args,
+):  # fmt: skip
+    """The output samples of the accepted step [``st[ST_T_OLD]``, ``st[ST_T]``] on its dense
+    output ``y_old + h Q p(x)`` (:func:`dense_state`), then its end, against the lift limit;
+    the step recorded. Returns :data:`GO_ON`, or the block's status (``BLOCK``: the sample
+    buffer is full, the phase stays 1; ``LIFTED``; ``FINISHED``). The right-hand side's last
+    call, at (t_new, y), must have left its records in ``rec``. Shared by every compiled
+    method (:func:`advance`, :mod:`._rkc_kernel`)."""
+    n = y.shape[0]
+    cap = out_t.shape[0]
+    t_old, t_new = st[ST_T_OLD], st[ST_T]
+    h = t_new - t_old
+    i_s = int(st[ST_I_SAMPLE])
+    while i_s < sample_t.shape[0] and sample_t[i_s] <= t_new:
+        j = cnt[CNT_SAMPLES]
+        if j >= cap:
+            return BLOCK  # phase stays 1: the next block goes on with this step
+        ts = sample_t[i_s]
+        ys = out_y[j]
+        dense_state(ts, t_old, h, y_old, q, ys)
+        rs = (out_rec[0][j], out_rec[1][j], out_rec[2][j], out_rec[3][j], out_rec[4][j])
+        _f(ts, ys, out_dydt[j], rs, args)  # the recorder's (not counted in nfev)
+        out_t[j] = ts
+        if _max_lift(rs[1]) > lift_limit:
+            st[ST_T_OVER] = ts
+            return LIFTED
+        st[ST_T_OK] = ts
+        cnt[CNT_SAMPLES] = j + 1
+        i_s += 1
+        st[ST_I_SAMPLE] = i_s
+    # the last evaluation at (t_new, y) left its records in rec
+    if _max_lift(rec[1]) > lift_limit:
+        st[ST_T_OVER] = t_new
+        return LIFTED
+    m = cnt[CNT_STEPS]
+    step_t[m] = t_new
+    for i in range(n):
+        step_y[m, i] = y[i]
+    step_nsamp[m] = cnt[CNT_SAMPLES]
+    cnt[CNT_STEPS] = m + 1
+    st[ST_PHASE] = 0.0
+    if t_new - t_bound >= 0.0:
+        return FINISHED
+    return GO_ON
 
 
 @jit_inline
@@ -195,7 +262,6 @@ def advance(
     y_new, f_new, ytmp = work[0], work[1], work[2]
     cnt[CNT_SAMPLES] = 0
     cnt[CNT_STEPS] = 0
-    cap = out_t.shape[0]
     while True:
         if st[ST_PHASE] == 0.0:
             if cnt[CNT_STEPS] >= max_steps or cnt[CNT_STEPS] >= step_t.shape[0]:
@@ -248,48 +314,14 @@ def advance(
             st[ST_T_OLD] = t
             st[ST_T] = t_new
             st[ST_H_ABS] = h_abs
-            for i in range(n):
-                if not math.isfinite(y[i]):
-                    return NON_FINITE
-            worst = 0.0
-            for j in range(lateral_dofs.shape[0]):
-                worst = max(worst, abs(y[lateral_dofs[j]]))
-            if worst > lateral_stop:
-                st[ST_LATERAL] = worst
-                return LATERAL
+            code = state_check(st, y, lateral_dofs, lateral_stop)
+            if code != GO_ON:
+                return code
             st[ST_PHASE] = 1.0
             st[ST_T_OK] = t
-        # this step's output samples, then its end, against the lift limit
-        t_old, t_new = st[ST_T_OLD], st[ST_T]
-        h = t_new - t_old
-        i_s = int(st[ST_I_SAMPLE])
-        while i_s < sample_t.shape[0] and sample_t[i_s] <= t_new:
-            j = cnt[CNT_SAMPLES]
-            if j >= cap:
-                return BLOCK  # phase stays 1: the next block goes on with this step
-            ts = sample_t[i_s]
-            ys = out_y[j]
-            dense_state(ts, t_old, h, y_old, q, ys)
-            rs = (out_rec[0][j], out_rec[1][j], out_rec[2][j], out_rec[3][j], out_rec[4][j])
-            _f(ts, ys, out_dydt[j], rs, args)  # the recorder's (not counted in nfev)
-            out_t[j] = ts
-            if _max_lift(rs[1]) > lift_limit:
-                st[ST_T_OVER] = ts
-                return LIFTED
-            st[ST_T_OK] = ts
-            cnt[CNT_SAMPLES] = j + 1
-            i_s += 1
-            st[ST_I_SAMPLE] = i_s
-        # the FSAL evaluation at (t_new, y) left its records in rec
-        if _max_lift(rec[1]) > lift_limit:
-            st[ST_T_OVER] = t_new
-            return LIFTED
-        m = cnt[CNT_STEPS]
-        step_t[m] = t_new
-        for i in range(n):
-            step_y[m, i] = y[i]
-        step_nsamp[m] = cnt[CNT_SAMPLES]
-        cnt[CNT_STEPS] = m + 1
-        st[ST_PHASE] = 0.0
-        if t_new - t_bound >= 0.0:
-            return FINISHED
+        code = step_samples(
+            st, y, y_old, q, sample_t, lift_limit, out_t, out_y, out_dydt, out_rec,
+            step_t, step_y, step_nsamp, cnt, t_bound, rec, args,
+        )  # fmt: skip
+        if code != GO_ON:
+            return code

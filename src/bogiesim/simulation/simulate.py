@@ -42,6 +42,7 @@ from bogiesim.contact.fields import WR_SSPLIT
 from bogiesim.profiles import flange_face_angle
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rhs_kernel as K
+from bogiesim.simulation import _rkc_kernel as R
 from bogiesim.simulation import criteria
 from bogiesim.simulation.budget import Budget, BudgetExceeded, BudgetMeter, RecentStates
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
@@ -430,6 +431,8 @@ class _Loop:
 
     njev = 0
     nlu = 0
+    #: method-specific statistics for ``SimulationResult.stats`` (RKC's stages, radius)
+    extra_stats: dict = {}  # noqa: RUF012  (replaced, never mutated)
 
     def __init__(self, model, y0, t_end, method, rtol, atol, max_step, times, lift,
                  lateral, lateral_stop, on_sample, on_block, progress, meter, recent,
@@ -536,6 +539,14 @@ COMPILED_METHODS: dict[str, type[integrate.OdeSolver]] = {
     "BS23": integrate.RK23,
     "DOPRI5": integrate.RK45,
 }
+#: the compiled Runge-Kutta-Chebyshev method (:mod:`._rkc_kernel`), with its own step
+#: control (rkc.f's: ``standard``)
+RKC = "RKC"
+#: every compiled method's name
+COMPILED_NAMES = (*COMPILED_METHODS, RKC)
+#: stages per RKC step at most: a real stability interval of ~0.65 * 50^2 = 1600 h, i.e.
+#: steps up to ~0.4 s at the vehicle's |lambda| ~ 3600 1/s, far beyond what accuracy allows
+RKC_MAX_STAGES = 50
 #: step controls (``run.solver.step_control``): scipy's, and Gustafsson's PI control of the
 #: compiled integrators (:mod:`._dopri5_kernel`)
 STEP_CONTROLS = ("standard", "pi")
@@ -549,7 +560,7 @@ PI_BY_DEFAULT = "BS23"
 def step_control_of(method: str, step_control: str | None) -> str:
     """The step control a run uses: ``step_control``, or if None the method's default (``pi``
     for BS23, ``standard`` for DOPRI5 and scipy's); ValueError for an unknown one or ``pi``
-    with a scipy method."""
+    with a scipy method or RKC (whose own control, rkc.f's, is ``standard``)."""
     if step_control is None:
         return "pi" if method == PI_BY_DEFAULT else "standard"
     if step_control not in STEP_CONTROLS:
@@ -557,9 +568,9 @@ def step_control_of(method: str, step_control: str | None) -> str:
         raise ValueError(f"step control {step_control!r} unknown; valid: {valid}")
     if step_control == "pi" and method not in COMPILED_METHODS:
         compiled = ", ".join(COMPILED_METHODS)
+        whose = "RKC has its own (rkc.f's)" if method == RKC else f"scipy's {method}"
         raise ValueError(
-            f"step control 'pi' is the compiled methods' ({compiled}); scipy's {method} "
-            "takes standard"
+            f"step control 'pi' is the compiled methods' ({compiled}); {whose} takes standard"
         )
     return step_control
 
@@ -612,11 +623,17 @@ class _CompiledLoop(_Loop):
 
     step_control = "standard"
 
-    def integrate(self) -> tuple[str, str, float | None]:
-        model, lift, n = self.model, self.lift, self.y0.size
+    def _max_step(self) -> float:
         max_step = math.inf if self.max_step is None else float(self.max_step)
         if not max_step > 0.0:
             raise ValueError(f"max_step must be > 0 [s], got {self.max_step!r}")
+        return max_step
+
+    def _kernel(self, max_step: float):
+        """(st, y, y_old, q, advance): the integrator state, the state, the last step's start
+        and dense coefficients (updated by the kernel), and a call running one block with
+        the common arguments after them."""
+        model, n = self.model, self.y0.size
         scheme = COMPILED_METHODS[self.method]
         tableau = _tableau(scheme)
         ctl = np.zeros(D.NCTL)
@@ -634,6 +651,16 @@ class _CompiledLoop(_Loop):
         st[D.ST_ERR_OLD] = D.PI_ERR_MIN
         y_old, work = np.empty(n), np.empty((3, n))
         k, q = np.empty((scheme.n_stages + 1, n)), np.empty((n, scheme.P.shape[1]))
+
+        def advance(*common):
+            return D.advance(st, y, f, y_old, k, q, work, tableau, ctl, *common)
+
+        return st, y, y_old, q, advance
+
+    def integrate(self) -> tuple[str, str, float | None]:
+        model, lift, n = self.model, self.lift, self.y0.size
+        max_step = self._max_step()
+        st, y, y_old, q, advance = self._kernel(max_step)
         out_t, out_y, out_dydt = (np.empty(BLOCK_SAMPLES), np.empty((BLOCK_SAMPLES, n)),
                                   np.empty((BLOCK_SAMPLES, n)))  # fmt: skip
         out_rec = tuple(np.zeros((BLOCK_SAMPLES, *r.shape)) for r in model.new_records())
@@ -643,11 +670,11 @@ class _CompiledLoop(_Loop):
         rec, args = model.new_records(), model.kernel_args()  # scratch: not the rhs cache
         try:
             while True:
-                code = D.advance(
-                    st, y, f, y_old, k, q, work, tableau, ctl, float(self.t_end), max_step,
-                    float(self.rtol), float(self.atol), self.times, float(lift.limit), lateral,
-                    float(self.lateral_stop), BLOCK_STEPS, out_t, out_y, out_dydt, out_rec,
-                    step_t, step_y, step_nsamp, cnt, rec, args,
+                code = advance(
+                    float(self.t_end), max_step, float(self.rtol), float(self.atol),
+                    self.times, float(lift.limit), lateral, float(self.lateral_stop),
+                    BLOCK_STEPS, out_t, out_y, out_dydt, out_rec, step_t, step_y,
+                    step_nsamp, cnt, rec, args,
                 )  # fmt: skip
                 m = 0
                 try:  # the block's steps, as the scipy loop, then its samples at once
@@ -668,6 +695,10 @@ class _CompiledLoop(_Loop):
                 return self._stop(code, st, y_old, y, q)
         finally:
             model.nfev += int(st[D.ST_NFEV])
+            self._finish(st)
+
+    def _finish(self, st: np.ndarray) -> None:
+        """Method-specific statistics from the integrator state (none here)."""
 
     def _emit_block(self, out_t, out_y, out_dydt, out_rec, start: int, stop: int) -> None:
         if stop <= start:
@@ -698,6 +729,38 @@ class _CompiledLoop(_Loop):
         self.emit(ev)
         self.y_last = ev.y
         return "derailed", self.lift.message(ev), ev.t
+
+
+class _RKCLoop(_CompiledLoop):
+    """The compiled Runge-Kutta-Chebyshev method (``RKC``: :mod:`._rkc_kernel`) in blocks."""
+
+    def _kernel(self, max_step: float):
+        model, n = self.model, self.y0.size
+        ctl = np.zeros(R.NCTL_RKC)
+        ctl[R.CTL_MAX_STAGES] = RKC_MAX_STAGES
+        y = self.y0.copy()
+        f = model.rhs(0.0, y)
+        st = np.zeros(R.NST_RKC)
+        st[D.ST_H_ABS] = 0.0  # the kernel takes rkc.f's first step
+        st[D.ST_I_SAMPLE] = 1.0  # t = 0 is sampled already
+        st[R.ST_NEW_RHO] = 1.0
+        y_old, work, q = np.empty(n), np.empty((6, n)), np.empty((n, 3))
+        work[4] = f  # the power iteration's first direction (rkc.f)
+
+        def advance(*common):
+            return R.advance(st, y, f, y_old, q, work, ctl, *common)
+
+        return st, y, y_old, q, advance
+
+    def _finish(self, st: np.ndarray) -> None:
+        accepted = max(st[R.ST_N_ACCEPTED], 1.0)
+        self.extra_stats = {
+            "rkc_max_stages": int(st[R.ST_STAGES_MAX]),
+            "rkc_mean_stages": float(st[R.ST_STAGES_SUM] / accepted),
+            "rkc_spectral_radius": float(st[R.ST_RHO]),
+            "rkc_radius_estimates": int(st[R.ST_N_RHO]),
+            "rkc_radius_calls": int(st[R.ST_RHO_CALLS]),
+        }
 
 
 def _tableau(scheme: type[integrate.OdeSolver]) -> tuple[np.ndarray, ...]:
@@ -788,8 +851,8 @@ def simulate(
     SimulationResult
         With ``y_end``, the final state, from which a later call continues the run.
     """
-    if method not in METHODS and method not in COMPILED_METHODS:
-        valid = ", ".join((*COMPILED_METHODS, *METHODS))
+    if method not in METHODS and method not in COMPILED_NAMES:
+        valid = ", ".join((*COMPILED_NAMES, *METHODS))
         raise ValueError(f"solver method {method!r} unknown; valid: {valid}")
     step_control = step_control_of(method, step_control)
     if not (t_end > 0.0 and math.isfinite(t_end)):
@@ -806,7 +869,7 @@ def simulate(
     recent = RecentStates(spacing=output_interval)
     nfev0 = model.nfev
     wall0 = time.perf_counter()
-    loop = _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop
+    loop = {RKC: _RKCLoop}.get(method, _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop)
     run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
                lateral_stop, on_sample, on_block, progress, meter, recent, wall0)  # fmt: skip
     run.step_control = step_control
@@ -825,6 +888,7 @@ def simulate(
         "wall_time_s": wall,
         "simulated_time_s": t_last,
         "real_time_factor": t_last / wall if wall > 0 else float("inf"),
+        **run.extra_stats,
     }
     y_end = np.array(run.y_last, dtype=float)  # a copy: the loop's buffers are reused
     return SimulationResult(status, message, t_last, run.n_samples, stats, y_end)
