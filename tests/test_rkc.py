@@ -31,6 +31,7 @@ import json, math, sys
 import numpy as np
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rkc_kernel as R
+from bogiesim.simulation.simulate import rkc_control
 
 def linear(t, y, dydt, rec, args):  # the right-hand side y' = A y
     dydt[:] = args[0] @ y
@@ -76,7 +77,7 @@ def run(a, y0, t_end, rtol, atol, sample_t, n_blocks_max=10000):
     y, f = y0.copy(), a @ y0
     y_old, q, work = np.empty(n), np.empty((n, 3)), np.empty((6, n))
     work[4] = f
-    ctl = np.array([50.0])
+    ctl = rkc_control()  # the simulator's
     cap = 32
     out_t, out_y, out_dydt = np.empty(cap), np.empty((cap, n)), np.empty((cap, n))
     out_rec = tuple(np.zeros((cap, *r.shape)) for r in records())
@@ -164,7 +165,7 @@ def test_damped_on_the_real_axis_to_beta():
 
 def test_second_order_on_a_stiff_linear_problem(plain_run):
     # the oracle: expm(A T) y0; fixed s and h halved: the global error falls 4 times
-    # (second order, Verwer, Hundsdorfer & Sommeijer 1990)
+    # (second order, Verwer, Hundsdorfer & Sommeijer 1990; measured 2.002, 2.001, 2.001)
     exact = expm(np.array(FIXED["A"]) * FIXED["T"]) @ np.array(FIXED["y0"])
     errors = [np.max(np.abs(np.array(y) - exact)) for y in plain_run["fixed"]]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
@@ -183,7 +184,7 @@ def test_controlled_run_is_stable_far_beyond_explicit_steps(plain_run):
     exact = np.array([expm(a * ti) @ y0 for ti in t])
     # RKC controls the error per step (rkc.f): each step's local error is held to
     # atol + rtol |y| <= 1e-6 here, and on this dissipative problem the global error is at
-    # most their sum, n_steps times that (measured 1.6e-5 over ~100 steps: a second-order
+    # most their sum, n_steps times that (measured 1.6e-5 over ~890 steps: a second-order
     # method's error per step accumulates; scipy's RK23 at the same tolerances: 2.7e-9 with
     # 24 599 calls, RKC ~4 600)
     h = np.diff(np.r_[0.0, run["steps"]])
@@ -192,7 +193,7 @@ def test_controlled_run_is_stable_far_beyond_explicit_steps(plain_run):
     explicit_limit = 3.31 / abs(LAMBDA_STIFF)  # DOPRI5's real-axis boundary
     # after the stiff mode's transient (accuracy asks for small steps while exp(-1e4 t)
     # matters; past 0.05 s it is e^-500) every step is far beyond the explicit limit, where
-    # the oscillator's accuracy sets it: measured 2.5-8.7 ms, 7.6-26 times DOPRI5's limit;
+    # the oscillator's accuracy sets it: measured 2.1-8.7 ms, 6.3-26 times DOPRI5's limit;
     # asserted 5 times (the smallest right after the transient) and 20 times in the median
     settled = h[np.array(run["steps"]) > 0.05][:-1]  # the last step: cut to the end time
     assert np.min(settled) > 5 * explicit_limit

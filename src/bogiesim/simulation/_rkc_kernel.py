@@ -95,7 +95,10 @@ NST_RKC = NST + 10
 
 # ---- control ``ctl`` (float64) -----------------------------------------------------------
 CTL_MAX_STAGES = 0
-NCTL_RKC = 1
+CTL_MAX_FACTOR = 1  # the largest step factor after an accepted step (rkc.f: 10)
+CTL_REJECT_MIN = 2  # the smallest factor after a rejection (rkc.f: none, 0)
+CTL_HOLD_AFTER_REJECT = 3  # 1: no growth on the step after a rejection (rkc.f: 0)
+NCTL_RKC = 4
 
 
 @jit_inline
@@ -268,6 +271,7 @@ def advance(
     """
     n = y.shape[0]
     max_stages = int(ctl[CTL_MAX_STAGES])
+    max_factor, reject_min = ctl[CTL_MAX_FACTOR], ctl[CTL_REJECT_MIN]
     y_new, f_new, yjm1, yjm2, v, fv = work[0], work[1], work[2], work[3], work[4], work[5]
     cnt[0] = 0  # CNT_SAMPLES
     cnt[CNT_STEPS] = 0
@@ -292,6 +296,7 @@ def advance(
                                              f_new, rtol, atol, rec, args)  # fmt: skip
                 st[ST_NFEV] += 1.0
             h_abs = min(st[ST_H_ABS], max_step)
+            rejected = False
             while True:
                 if h_abs < min_step:
                     return TOO_SMALL_STEP
@@ -309,7 +314,8 @@ def advance(
                 err = _error_norm(y, y_new, f, f_new, h, rtol, atol)
                 if err <= 1.0:
                     break
-                h_abs = SAFETY * h / err ** (1.0 / 3.0)
+                h_abs = h * max(reject_min, SAFETY / err ** (1.0 / 3.0))
+                rejected = True
                 if st[ST_RHO_FRESH] == 0.0:  # re-estimate ρ, unless this step's is fresh
                     rho, calls = _spectral_radius(t, y, f, v, fv, rec, args)
                     st[ST_RHO] = rho
@@ -319,7 +325,7 @@ def advance(
                     st[ST_RHO_FRESH] = 1.0
                     st[ST_RHO_AGE] = 0.0
             # accept; the next step from rkc.f's control
-            factor = MAX_FACTOR
+            factor = max_factor
             if st[ST_N_ACCEPTED] == 0.0:
                 root = err ** (1.0 / 3.0)
                 if SAFETY < factor * root:
@@ -329,6 +335,8 @@ def advance(
                 den = st[ST_H_OLD] * err ** (2.0 / 3.0)
                 if num < factor * den:
                     factor = num / den
+            if rejected and ctl[CTL_HOLD_AFTER_REJECT] != 0.0:  # not larger right after
+                factor = min(1.0, factor)
             st[ST_H_ABS] = max(MIN_FACTOR, factor) * h
             st[ST_ERR_OLD] = err
             st[ST_H_OLD] = h

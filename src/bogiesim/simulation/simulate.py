@@ -547,6 +547,13 @@ COMPILED_NAMES = (*COMPILED_METHODS, RKC)
 #: stages per RKC step at most: a real stability interval of ~0.65 * 50^2 = 1600 h, i.e.
 #: steps up to ~0.4 s at the vehicle's |lambda| ~ 3600 1/s, far beyond what accuracy allows
 RKC_MAX_STAGES = 50
+#: RKC's step control beyond rkc.f's: growth per step at most 1.2 (rkc.f: 10), a rejection
+#: shrinks by at most 5 (rkc.f: unbounded), no growth right after one (rkc.f: allowed).
+#: rkc.f's own (10, 0, 0) overshoots the stability limit of the vehicle's oscillatory
+#: modes (RKC's region is a thin strip along the real axis), and the rejections (each with
+#: a new power iteration) and the tiny steps after them cost: curve_R250 21 591 against
+#: 18 626 calls, straight_disturbance 18 469 against 12 219 (docs/dynamics.md)
+RKC_CONTROL = {"max_factor": 1.2, "reject_min": 0.2, "hold_after_reject": 1.0}
 #: step controls (``run.solver.step_control``): scipy's, and Gustafsson's PI control of the
 #: compiled integrators (:mod:`._dopri5_kernel`)
 STEP_CONTROLS = ("standard", "pi")
@@ -736,8 +743,7 @@ class _RKCLoop(_CompiledLoop):
 
     def _kernel(self, max_step: float):
         model, n = self.model, self.y0.size
-        ctl = np.zeros(R.NCTL_RKC)
-        ctl[R.CTL_MAX_STAGES] = RKC_MAX_STAGES
+        ctl = rkc_control()
         y = self.y0.copy()
         f = model.rhs(0.0, y)
         st = np.zeros(R.NST_RKC)
@@ -761,6 +767,17 @@ class _RKCLoop(_CompiledLoop):
             "rkc_radius_estimates": int(st[R.ST_N_RHO]),
             "rkc_radius_calls": int(st[R.ST_RHO_CALLS]),
         }
+
+
+def rkc_control() -> np.ndarray:
+    """RKC's control array ``ctl`` (:mod:`._rkc_kernel`'s ``CTL_*``): :data:`RKC_MAX_STAGES`
+    and :data:`RKC_CONTROL`."""
+    ctl = np.zeros(R.NCTL_RKC)
+    ctl[R.CTL_MAX_STAGES] = RKC_MAX_STAGES
+    ctl[R.CTL_MAX_FACTOR] = RKC_CONTROL["max_factor"]
+    ctl[R.CTL_REJECT_MIN] = RKC_CONTROL["reject_min"]
+    ctl[R.CTL_HOLD_AFTER_REJECT] = RKC_CONTROL["hold_after_reject"]
+    return ctl
 
 
 def _tableau(scheme: type[integrate.OdeSolver]) -> tuple[np.ndarray, ...]:
