@@ -5,9 +5,10 @@
 
 - the real-time factor (simulated / wall seconds) of the whole run with the default
   ``BS23`` (the compiled Bogacki-Shampine 3(2) with PI step control), with ``DOPRI5`` (the
-  compiled Dormand-Prince 5(4) with scipy's control, the default before) and with scipy's
+  compiled Dormand-Prince 5(4) with scipy's control, the default before), with ``RKC`` (the
+  compiled Runge-Kutta-Chebyshev method) and with scipy's
   ``RK45`` at the scenario's tolerances, the recorder's samples evaluated but not written
-  (``simulate``); repeats interleaved (BS23, DOPRI5, RK45, BS23, ...) so that the machine's
+  (``simulate``); repeats interleaved (BS23, DOPRI5, RKC, RK45, BS23, ...) so that the machine's
   load hits all alike; min and median, the ratios of the medians, and each method's
   right-hand-side calls (the step count is the machine-independent part of the speed);
 - the per-part cost of one right-hand-side call [µs], each part timed inside a jitted loop
@@ -216,7 +217,10 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
 
 
 #: (name, method, step control) of the runs timed against each other
-RUNS = (("BS23", "BS23", "pi"), ("DOPRI5", "DOPRI5", "standard"), ("RK45", "RK45", "standard"))
+RUNS = (("BS23", "BS23", "pi"), ("DOPRI5", "DOPRI5", "standard"), ("RKC", "RKC", "standard"),
+        ("RK45", "RK45", "standard"))  # fmt: skip
+#: the compiled runs (compiled before the timing)
+COMPILED_RUNS = 3
 
 
 def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str, list[float]]:
@@ -231,7 +235,7 @@ def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str
     solver = sc.run.solver
     opts = {"rtol": solver.rtol, "atol": solver.atol, "max_step": solver.max_step,
             "output_interval": sc.run.output_interval}  # fmt: skip
-    for _name, method, control in RUNS[:2]:  # compiled before timing
+    for _name, method, control in RUNS[:COMPILED_RUNS]:  # compiled before timing
         simulate(model, y0, 0.01, method=method, step_control=control, **opts)
     out = {"RK45 wall per rhs evaluation": []}
     for _ in range(repeats):
@@ -319,8 +323,9 @@ def run(quick: bool = False) -> dict:
         results.append(_row(f"{label}: real-time factor BS23 (PI, default)", rtf["BS23"], "x",
                             ">= 20", min(rtf["BS23"]) >= 20))  # fmt: skip
         results.append(_row(f"{label}: real-time factor DOPRI5", rtf["DOPRI5"], "x"))
+        results.append(_row(f"{label}: real-time factor RKC", rtf["RKC"], "x"))
         results.append(_row(f"{label}: real-time factor RK45", rtf["RK45"], "x"))
-        for name in ("DOPRI5", "RK45"):
+        for name in ("DOPRI5", "RKC", "RK45"):
             ratio = statistics.median(rtf["BS23"]) / statistics.median(rtf[name])
             results.append(_row(f"{label}: BS23 / {name}", [ratio], "x"))
         for name, _method, _control in RUNS:
@@ -354,5 +359,5 @@ def run(quick: bool = False) -> dict:
                         min(alone) <= 10.0))  # fmt: skip
     results.append(_row("normal: hertz: run_scenario wall", rec, "s"))
     results.append(_row("normal: hertz: unrecorded run wall", bare, "s"))
-    return {"title": "Compiled BS23 and DOPRI5 vs scipy RK45 on curve_R250 (one core)",
+    return {"title": "Compiled BS23, DOPRI5 and RKC vs scipy RK45 on curve_R250 (one core)",
             "results": results, "meta": meta}  # fmt: skip

@@ -8,10 +8,15 @@ each state component's share of it, whether a flange is loaded. Prints, per trac
 the step sizes, and which components dominate the error at rejected steps and at the
 smallest accepted ones; then, at a few curve states, the largest |lambda| of the Jacobian
 (central differences, ``bogiesim.analysis.stability.state_steps``) times the step taken
-there, against DOPRI5's stability boundary on the real axis (about 3.3).
+there, against DOPRI5's stability boundary on the real axis (about 3.3). ``--rkc``: at the
+same states, the longest step RKC (:mod:`bogiesim.simulation._rkc_kernel`) is stable with
+on all the Jacobian's eigenvalues (its stability polynomial a_s + b_s T_s(w0 + w1 z),
+Sommeijer, Shampine & Verwer 1997, with the stage rule s = 1 + floor(sqrt(1 + 1.54 h rho)))
+and the mode that limits it: RKC's region is a thin strip along the negative real axis,
+so an oscillatory mode can limit it long before the real ones do.
 
 Usage: PYTHONPATH=src python tools/step_diagnosis.py [--scenario PATH]
-[--normal hertz|kik_piotrowski] [--until S] [--jacobian] [--pi] [--rate-atol A]
+[--normal hertz|kik_piotrowski] [--until S] [--jacobian] [--rkc] [--pi] [--rate-atol A]
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from scipy import integrate
 from bogiesim.analysis.stability import StateInfo, state_steps
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation._rhs_kernel import C_N as FN
+from bogiesim.simulation._rkc_kernel import DAMPING, STAGE_RULE
 from bogiesim.simulation.model import build_model, initial_state
 from bogiesim.simulation.simulate import end_time, initial_step
 
@@ -162,7 +168,42 @@ def jacobian_at(model, t, y, steps):
     return jac
 
 
-def stiffness(model, y0, attempts, names, t_probe):
+def rkc_growth(s: int, z: np.ndarray) -> np.ndarray:
+    """|R_s(z)| of RKC's stability polynomial a_s + b_s T_s(w0 + w1 z) (damping 2/13)."""
+    w0 = 1.0 + DAMPING / s**2
+    t0, t1, d0, d1, dd0, dd1 = 1.0, w0, 0.0, 1.0, 0.0, 0.0  # T_j, T_j', T_j'' at w0
+    for _ in range(s - 1):
+        t0, t1 = t1, 2 * w0 * t1 - t0
+        d0, d1 = d1, 2 * w0 * d1 - d0 + 2 * t0
+        dd0, dd1 = dd1, 2 * w0 * dd1 - dd0 + 4 * d0
+    b, w1 = dd1 / d1**2, d1 / dd1
+    x = w0 + w1 * z
+    c0, c1 = np.ones_like(x), x
+    for _ in range(s - 1):
+        c0, c1 = c1, 2 * x * c1 - c0
+    return np.abs(1.0 - b * t1 + b * c1)
+
+
+def rkc_limit(lam: np.ndarray, names, vec) -> str:
+    """RKC's longest stable step on the eigenvalues ``lam`` (stages by the kernel's rule
+    with rho = 1.2 |lambda|max, as its power iteration estimates), calls per simulated
+    second there, and the eigenvalue that limits it with its mode's largest entries."""
+    rho = 1.2 * np.max(np.abs(lam))
+    h_ok = s_ok = None
+    for h in np.arange(0.1e-3, 20e-3, 0.05e-3):
+        s = 1 + int(np.sqrt(1.0 + STAGE_RULE * h * rho))
+        growth = rkc_growth(s, h * lam)
+        if growth.max() > 1.0 + 1e-9:
+            i = int(np.argmax(growth))
+            big = np.argsort(np.abs(vec[:, i]))[::-1][:3]
+            mode = ", ".join(names[b] for b in big)
+            return (f"RKC stable to h {h_ok * 1e3:.2f} ms (s {s_ok}, {s_ok / h_ok:.0f} "
+                    f"calls/s); limited by lambda {lam[i]:.0f} ({mode})")  # fmt: skip
+        h_ok, s_ok = h, s
+    return "RKC stable beyond 20 ms"
+
+
+def stiffness(model, y0, attempts, names, t_probe, rkc=False):
     """|lambda|max of the Jacobian at the accepted step nearest to each t in t_probe."""
     info = StateInfo(tuple(names))
     steps = state_steps(info)
@@ -185,6 +226,8 @@ def stiffness(model, y0, attempts, names, t_probe):
               f"mode: {', '.join(names[b] for b in big)}")  # fmt: skip
         srt = np.sort(np.abs(lam))[::-1][:6]
         print(f"    six largest |lambda|: {', '.join(f'{x:.0f}' for x in srt)}")
+        if rkc:
+            print(f"    {rkc_limit(lam, names, vec)}")
 
 
 def main():
@@ -194,6 +237,7 @@ def main():
     ap.add_argument("--until", type=float, default=None, help="simulated seconds")
     ap.add_argument("--jacobian", action="store_true")
     ap.add_argument("--pi", action="store_true", help="the PI step control")
+    ap.add_argument("--rkc", action="store_true", help="RKC's stable step at the probes")
     ap.add_argument(
         "--rate-atol",
         type=float,
@@ -228,7 +272,8 @@ def main():
     report(model, attempts, nfev, names)
     if args.jacobian:
         t_curve = (60.0 - model.start_distance) / model.speed
-        stiffness(model, y0, attempts, names, [0.2, 0.5 * t_curve, t_curve + 0.5, t_end - 0.1])
+        probes = [0.2, 0.5 * t_curve, t_curve + 0.5, t_end - 0.1]
+        stiffness(model, y0, attempts, names, probes, rkc=args.rkc)
 
 
 if __name__ == "__main__":
