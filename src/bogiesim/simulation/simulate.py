@@ -1,9 +1,11 @@
-"""Integrator driver: the compiled BS23 or DOPRI5 or scipy's ODE solvers on the model,
+"""Integrator driver: the compiled BS23, DOPRI5 or RKC or scipy's ODE solvers on the model,
 events, and the recorder.
 
 :func:`simulate` runs a compiled embedded Runge-Kutta pair (``BS23``, the default, and
 ``DOPRI5``: scipy RK23's and RK45's methods in :mod:`bogiesim.simulation._dopri5_kernel`,
-with scipy's or a PI step control, in blocks of steps with no Python inside a block) or
+with scipy's or a PI step control), the compiled Runge-Kutta-Chebyshev method ``RKC``
+(:mod:`bogiesim.simulation._rkc_kernel`), both in blocks of steps with no Python inside a
+block, or
 steps one of ``scipy.integrate``'s solvers (the ``OdeSolver`` classes that ``solve_ivp``
 drives, used step by step so that the run streams its samples to the result file, shows
 progress and stops cleanly), samples the dense output at the output interval, re-evaluates
@@ -829,7 +831,9 @@ def simulate(
         method, steps and dense output, without Python per step; the default: the vehicle's
         steps are limited by stability, and per right-hand-side call its stability interval
         is 1.5 times DOPRI5's, docs/dynamics.md), ``DOPRI5`` (the compiled Dormand-Prince
-        5(4): scipy RK45's) or a scipy solver:
+        5(4): scipy RK45's), ``RKC`` (the compiled second-order Runge-Kutta-Chebyshev
+        method, :mod:`._rkc_kernel`: stages grown with the stiffness; its own step control)
+        or a scipy solver:
         ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
