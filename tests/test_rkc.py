@@ -22,6 +22,7 @@ import pytest
 from numpy.polynomial import chebyshev as C
 from scipy.linalg import expm
 
+from bogiesim.scenario import ScenarioError, load_scenario
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rkc_kernel as R
 from bogiesim.simulation.simulate import step_control_of
@@ -204,8 +205,17 @@ def test_controlled_run_is_stable_far_beyond_explicit_steps(plain_run):
     assert abs(run["rho"] / (1.2 * abs(LAMBDA_STIFF)) - 1.0) < 0.02
 
 
-def test_rkc_takes_no_pi_control():
-    # RKC has its own step control (rkc.f's); 'pi' is refused with a clear message
+def test_rkc_takes_no_pi_control(tmp_path):
+    # RKC has its own step control (rkc.f's, bounded): 'pi' is refused with a clear message,
+    # by simulate and by the scenario's validation (key and line)
     assert step_control_of("RKC", None) == "standard"
     with pytest.raises(ValueError, match="RKC has its own"):
         step_control_of("RKC", "pi")
+    path = tmp_path / "s.yaml"
+    path.write_text("run:\n  solver: {method: RKC}\n", encoding="utf-8")
+    assert load_scenario(path).run.solver.method == "RKC"
+    path.write_text("run:\n  solver: {method: RKC, step_control: pi}\n", encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.key == "run.solver.step_control" and info.value.line == 2
+    assert "RKC has its own" in str(info.value)
