@@ -297,8 +297,9 @@ def _flanging_model():
     return model, static_state(model, y)
 
 
-#: the stops hold for scipy's RK45 and the compiled methods (their stops are their own code)
-METHODS = ("RK45", "DOPRI5", "BS23")
+#: the stops hold for scipy's RK45 and the compiled methods (their stops are their own code;
+#: RKC's dense output is its Hermite interpolant)
+METHODS = ("RK45", "DOPRI5", "BS23", "RKC")
 
 
 @pytest.mark.parametrize("method", METHODS)
