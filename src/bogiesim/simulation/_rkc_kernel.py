@@ -28,7 +28,9 @@ The method, error estimate, step control and spectral-radius estimate of the RKC
 - step control (rkc.f): after an accepted step h times
   ``max(0.1, min(10, 0.8 (h/h_old) err_old^(1/3) / err^(2/3)))`` (the first: 0.8 err^(-1/3)),
   a rejected one times ``0.8 err^(-1/3)``; the first step rkc.f's (from h = 1/ρ and the
-  change of F over it); FSAL: F_{n+1} is the next step's F_n;
+  change of F over it); FSAL: F_{n+1} is the next step's F_n. Bounds beyond rkc.f's from
+  ``ctl`` (:data:`bogiesim.simulation.simulate.RKC_CONTROL`): the largest growth (rkc.f 10),
+  the smallest factor after a rejection (rkc.f none) and no growth right after one;
 - dense output: the cubic Hermite interpolant on (y_n, F_n, y_{n+1}, F_{n+1}) (third order,
   C¹ across steps), written as ``y_n + h Q p(x)`` for
   :func:`bogiesim.simulation._dopri5_kernel.dense_state`.
