@@ -1,9 +1,11 @@
-"""Integrator driver: the compiled BS23 or DOPRI5 or scipy's ODE solvers on the model,
+"""Integrator driver: the compiled BS23, DOPRI5 or RKC or scipy's ODE solvers on the model,
 events, and the recorder.
 
 :func:`simulate` runs a compiled embedded Runge-Kutta pair (``BS23``, the default, and
 ``DOPRI5``: scipy RK23's and RK45's methods in :mod:`bogiesim.simulation._dopri5_kernel`,
-with scipy's or a PI step control, in blocks of steps with no Python inside a block) or
+with scipy's or a PI step control), the compiled Runge-Kutta-Chebyshev method ``RKC``
+(:mod:`bogiesim.simulation._rkc_kernel`), both in blocks of steps with no Python inside a
+block, or
 steps one of ``scipy.integrate``'s solvers (the ``OdeSolver`` classes that ``solve_ivp``
 drives, used step by step so that the run streams its samples to the result file, shows
 progress and stops cleanly), samples the dense output at the output interval, re-evaluates
@@ -42,6 +44,7 @@ from bogiesim.contact.fields import WR_SSPLIT
 from bogiesim.profiles import flange_face_angle
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rhs_kernel as K
+from bogiesim.simulation import _rkc_kernel as R
 from bogiesim.simulation import criteria
 from bogiesim.simulation.budget import Budget, BudgetExceeded, BudgetMeter, RecentStates
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
@@ -430,6 +433,8 @@ class _Loop:
 
     njev = 0
     nlu = 0
+    #: method-specific statistics for ``SimulationResult.stats`` (RKC's stages, radius)
+    extra_stats: dict = {}  # noqa: RUF012  (replaced, never mutated)
 
     def __init__(self, model, y0, t_end, method, rtol, atol, max_step, times, lift,
                  lateral, lateral_stop, on_sample, on_block, progress, meter, recent,
@@ -536,6 +541,21 @@ COMPILED_METHODS: dict[str, type[integrate.OdeSolver]] = {
     "BS23": integrate.RK23,
     "DOPRI5": integrate.RK45,
 }
+#: the compiled Runge-Kutta-Chebyshev method (:mod:`._rkc_kernel`), with its own step
+#: control (rkc.f's: ``standard``)
+RKC = "RKC"
+#: every compiled method's name
+COMPILED_NAMES = (*COMPILED_METHODS, RKC)
+#: stages per RKC step at most: a real stability interval of ~0.65 * 50^2 = 1600 h, i.e.
+#: steps up to ~0.4 s at the vehicle's |lambda| ~ 3600 1/s, far beyond what accuracy allows
+RKC_MAX_STAGES = 50
+#: RKC's step control beyond rkc.f's: growth per step at most 1.2 (rkc.f: 10), a rejection
+#: shrinks by at most 5 (rkc.f: unbounded), no growth right after one (rkc.f: allowed).
+#: rkc.f's own (10, 0, 0) overshoots the stability limit of the vehicle's oscillatory
+#: modes (RKC's region is a thin strip along the real axis), and the rejections (each with
+#: a new power iteration) and the tiny steps after them cost: curve_R250 21 591 against
+#: 18 626 calls, straight_disturbance 18 469 against 12 219 (docs/dynamics.md)
+RKC_CONTROL = {"max_factor": 1.2, "reject_min": 0.2, "hold_after_reject": 1.0}
 #: step controls (``run.solver.step_control``): scipy's, and Gustafsson's PI control of the
 #: compiled integrators (:mod:`._dopri5_kernel`)
 STEP_CONTROLS = ("standard", "pi")
@@ -549,7 +569,7 @@ PI_BY_DEFAULT = "BS23"
 def step_control_of(method: str, step_control: str | None) -> str:
     """The step control a run uses: ``step_control``, or if None the method's default (``pi``
     for BS23, ``standard`` for DOPRI5 and scipy's); ValueError for an unknown one or ``pi``
-    with a scipy method."""
+    with a scipy method or RKC (whose own control, rkc.f's, is ``standard``)."""
     if step_control is None:
         return "pi" if method == PI_BY_DEFAULT else "standard"
     if step_control not in STEP_CONTROLS:
@@ -557,9 +577,9 @@ def step_control_of(method: str, step_control: str | None) -> str:
         raise ValueError(f"step control {step_control!r} unknown; valid: {valid}")
     if step_control == "pi" and method not in COMPILED_METHODS:
         compiled = ", ".join(COMPILED_METHODS)
+        whose = "RKC has its own (rkc.f's)" if method == RKC else f"scipy's {method}"
         raise ValueError(
-            f"step control 'pi' is the compiled methods' ({compiled}); scipy's {method} "
-            "takes standard"
+            f"step control 'pi' is the compiled methods' ({compiled}); {whose} takes standard"
         )
     return step_control
 
@@ -612,11 +632,17 @@ class _CompiledLoop(_Loop):
 
     step_control = "standard"
 
-    def integrate(self) -> tuple[str, str, float | None]:
-        model, lift, n = self.model, self.lift, self.y0.size
+    def _max_step(self) -> float:
         max_step = math.inf if self.max_step is None else float(self.max_step)
         if not max_step > 0.0:
             raise ValueError(f"max_step must be > 0 [s], got {self.max_step!r}")
+        return max_step
+
+    def _kernel(self, max_step: float):
+        """(st, y, y_old, q, advance): the integrator state, the state, the last step's start
+        and dense coefficients (updated by the kernel), and a call running one block with
+        the common arguments after them."""
+        model, n = self.model, self.y0.size
         scheme = COMPILED_METHODS[self.method]
         tableau = _tableau(scheme)
         ctl = np.zeros(D.NCTL)
@@ -634,6 +660,16 @@ class _CompiledLoop(_Loop):
         st[D.ST_ERR_OLD] = D.PI_ERR_MIN
         y_old, work = np.empty(n), np.empty((3, n))
         k, q = np.empty((scheme.n_stages + 1, n)), np.empty((n, scheme.P.shape[1]))
+
+        def advance(*common):
+            return D.advance(st, y, f, y_old, k, q, work, tableau, ctl, *common)
+
+        return st, y, y_old, q, advance
+
+    def integrate(self) -> tuple[str, str, float | None]:
+        model, lift, n = self.model, self.lift, self.y0.size
+        max_step = self._max_step()
+        st, y, y_old, q, advance = self._kernel(max_step)
         out_t, out_y, out_dydt = (np.empty(BLOCK_SAMPLES), np.empty((BLOCK_SAMPLES, n)),
                                   np.empty((BLOCK_SAMPLES, n)))  # fmt: skip
         out_rec = tuple(np.zeros((BLOCK_SAMPLES, *r.shape)) for r in model.new_records())
@@ -643,11 +679,11 @@ class _CompiledLoop(_Loop):
         rec, args = model.new_records(), model.kernel_args()  # scratch: not the rhs cache
         try:
             while True:
-                code = D.advance(
-                    st, y, f, y_old, k, q, work, tableau, ctl, float(self.t_end), max_step,
-                    float(self.rtol), float(self.atol), self.times, float(lift.limit), lateral,
-                    float(self.lateral_stop), BLOCK_STEPS, out_t, out_y, out_dydt, out_rec,
-                    step_t, step_y, step_nsamp, cnt, rec, args,
+                code = advance(
+                    float(self.t_end), max_step, float(self.rtol), float(self.atol),
+                    self.times, float(lift.limit), lateral, float(self.lateral_stop),
+                    BLOCK_STEPS, out_t, out_y, out_dydt, out_rec, step_t, step_y,
+                    step_nsamp, cnt, rec, args,
                 )  # fmt: skip
                 m = 0
                 try:  # the block's steps, as the scipy loop, then its samples at once
@@ -668,6 +704,10 @@ class _CompiledLoop(_Loop):
                 return self._stop(code, st, y_old, y, q)
         finally:
             model.nfev += int(st[D.ST_NFEV])
+            self._finish(st)
+
+    def _finish(self, st: np.ndarray) -> None:
+        """Method-specific statistics from the integrator state (none here)."""
 
     def _emit_block(self, out_t, out_y, out_dydt, out_rec, start: int, stop: int) -> None:
         if stop <= start:
@@ -698,6 +738,48 @@ class _CompiledLoop(_Loop):
         self.emit(ev)
         self.y_last = ev.y
         return "derailed", self.lift.message(ev), ev.t
+
+
+class _RKCLoop(_CompiledLoop):
+    """The compiled Runge-Kutta-Chebyshev method (``RKC``: :mod:`._rkc_kernel`) in blocks."""
+
+    def _kernel(self, max_step: float):
+        model, n = self.model, self.y0.size
+        ctl = rkc_control()
+        y = self.y0.copy()
+        f = model.rhs(0.0, y)
+        st = np.zeros(R.NST_RKC)
+        st[D.ST_H_ABS] = 0.0  # the kernel takes rkc.f's first step
+        st[D.ST_I_SAMPLE] = 1.0  # t = 0 is sampled already
+        st[R.ST_NEW_RHO] = 1.0
+        y_old, work, q = np.empty(n), np.empty((6, n)), np.empty((n, 3))
+        work[4] = f  # the power iteration's first direction (rkc.f)
+
+        def advance(*common):
+            return R.advance(st, y, f, y_old, q, work, ctl, *common)
+
+        return st, y, y_old, q, advance
+
+    def _finish(self, st: np.ndarray) -> None:
+        accepted = max(st[R.ST_N_ACCEPTED], 1.0)
+        self.extra_stats = {
+            "rkc_max_stages": int(st[R.ST_STAGES_MAX]),
+            "rkc_mean_stages": float(st[R.ST_STAGES_SUM] / accepted),
+            "rkc_spectral_radius": float(st[R.ST_RHO]),
+            "rkc_radius_estimates": int(st[R.ST_N_RHO]),
+            "rkc_radius_calls": int(st[R.ST_RHO_CALLS]),
+        }
+
+
+def rkc_control() -> np.ndarray:
+    """RKC's control array ``ctl`` (:mod:`._rkc_kernel`'s ``CTL_*``): :data:`RKC_MAX_STAGES`
+    and :data:`RKC_CONTROL`."""
+    ctl = np.zeros(R.NCTL_RKC)
+    ctl[R.CTL_MAX_STAGES] = RKC_MAX_STAGES
+    ctl[R.CTL_MAX_FACTOR] = RKC_CONTROL["max_factor"]
+    ctl[R.CTL_REJECT_MIN] = RKC_CONTROL["reject_min"]
+    ctl[R.CTL_HOLD_AFTER_REJECT] = RKC_CONTROL["hold_after_reject"]
+    return ctl
 
 
 def _tableau(scheme: type[integrate.OdeSolver]) -> tuple[np.ndarray, ...]:
@@ -749,7 +831,9 @@ def simulate(
         method, steps and dense output, without Python per step; the default: the vehicle's
         steps are limited by stability, and per right-hand-side call its stability interval
         is 1.5 times DOPRI5's, docs/dynamics.md), ``DOPRI5`` (the compiled Dormand-Prince
-        5(4): scipy RK45's) or a scipy solver:
+        5(4): scipy RK45's), ``RKC`` (the compiled second-order Runge-Kutta-Chebyshev
+        method, :mod:`._rkc_kernel`: stages grown with the stiffness; its own step control)
+        or a scipy solver:
         ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
@@ -788,8 +872,8 @@ def simulate(
     SimulationResult
         With ``y_end``, the final state, from which a later call continues the run.
     """
-    if method not in METHODS and method not in COMPILED_METHODS:
-        valid = ", ".join((*COMPILED_METHODS, *METHODS))
+    if method not in METHODS and method not in COMPILED_NAMES:
+        valid = ", ".join((*COMPILED_NAMES, *METHODS))
         raise ValueError(f"solver method {method!r} unknown; valid: {valid}")
     step_control = step_control_of(method, step_control)
     if not (t_end > 0.0 and math.isfinite(t_end)):
@@ -806,7 +890,7 @@ def simulate(
     recent = RecentStates(spacing=output_interval)
     nfev0 = model.nfev
     wall0 = time.perf_counter()
-    loop = _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop
+    loop = {RKC: _RKCLoop}.get(method, _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop)
     run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
                lateral_stop, on_sample, on_block, progress, meter, recent, wall0)  # fmt: skip
     run.step_control = step_control
@@ -825,6 +909,7 @@ def simulate(
         "wall_time_s": wall,
         "simulated_time_s": t_last,
         "real_time_factor": t_last / wall if wall > 0 else float("inf"),
+        **run.extra_stats,
     }
     y_end = np.array(run.y_last, dtype=float)  # a copy: the loop's buffers are reused
     return SimulationResult(status, message, t_last, run.n_samples, stats, y_end)
