@@ -209,7 +209,7 @@ def test_rkc_takes_no_pi_control(tmp_path):
     # RKC has its own step control (rkc.f's, bounded): 'pi' is refused with a clear message,
     # by simulate and by the scenario's validation (key and line)
     assert step_control_of("RKC", None) == "standard"
-    with pytest.raises(ValueError, match="RKC has its own"):
+    with pytest.raises(ValueError, match="RKC, with its own control"):
         step_control_of("RKC", "pi")
     path = tmp_path / "s.yaml"
     path.write_text("run:\n  solver: {method: RKC}\n", encoding="utf-8")

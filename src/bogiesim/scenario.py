@@ -485,7 +485,7 @@ class SolverSettings:
     def _check(self, fail) -> None:
         if self.step_control == "pi" and self.method not in COMPILED_SOLVERS:
             rkc = self.method == "RKC"
-            whose = "RKC has its own (rkc.f's)" if rkc else f"scipy's {self.method}"
+            whose = "RKC, with its own control (rkc.f's)," if rkc else f"scipy's {self.method}"
             fail(
                 "step_control",
                 f"{self.step_control!r} is for the compiled methods "

@@ -577,7 +577,7 @@ def step_control_of(method: str, step_control: str | None) -> str:
         raise ValueError(f"step control {step_control!r} unknown; valid: {valid}")
     if step_control == "pi" and method not in COMPILED_METHODS:
         compiled = ", ".join(COMPILED_METHODS)
-        whose = "RKC has its own (rkc.f's)" if method == RKC else f"scipy's {method}"
+        whose = "RKC, with its own control (rkc.f's)," if method == RKC else f"scipy's {method}"
         raise ValueError(
             f"step control 'pi' is the compiled methods' ({compiled}); {whose} takes standard"
         )
