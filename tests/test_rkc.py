@@ -218,4 +218,4 @@ def test_rkc_takes_no_pi_control(tmp_path):
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
     assert info.value.key == "run.solver.step_control" and info.value.line == 2
-    assert "RKC has its own" in str(info.value)
+    assert "RKC, with its own control" in str(info.value)
