@@ -77,7 +77,9 @@ def test_old_digest_directories_are_pruned_but_recent_ones_kept(tmp_path):
         d.mkdir()
         (d / "k.nbi").write_text("x")
     for k, age in ages.items():
-        os.utime(tmp_path / f"numba-00000000000000{k}", (now - age * day,) * 2)
+        d = tmp_path / f"numba-00000000000000{k}"
+        for path in (d / "k.nbi", d):
+            os.utime(path, (now - age * day,) * 2)
     (tmp_path / "numba-notadigest").mkdir()
     (tmp_path / "other").mkdir()
     deleted = _numba.prune_old_kernel_caches(current, now=now)
@@ -118,3 +120,28 @@ def test_is_cached_answers_for_the_types_of_given_arguments():
     assert _numba.is_cached(hertz_from_penetration, args)
     never = (np.int8(1), *args[1:])  # a signature no caller compiles
     assert not _numba.is_cached(hertz_from_penetration, never)
+
+
+def test_a_directory_is_judged_by_its_newest_file(tmp_path):
+    """numba writes two levels down, so a digest directory made days ago may hold an index
+    written a minute ago (a second checkout sharing the cache still uses it): found in review,
+    such a directory was deleted when its own time was the test. It must stay."""
+    import os
+
+    now = 1.0e9
+    day = _numba.MIN_CACHE_AGE_S
+    current = tmp_path / "numba-0000000000000000"
+    current.mkdir()
+    dirs = [tmp_path / f"numba-000000000000000{i}" for i in (1, 2, 3)]
+    for i, d in enumerate(dirs):
+        (d / "contact_abc").mkdir(parents=True)
+        index = d / "contact_abc" / "k.nbi"
+        index.write_text("x")
+        for path in (index, d / "contact_abc", d):
+            os.utime(path, (now - (5 + i) * day,) * 2)  # all old: 5, 6, 7 days
+    in_use = dirs[2] / "contact_abc" / "k.nbi"
+    os.utime(in_use, (now - 60.0,) * 2)  # the oldest directory's index written a minute ago
+    deleted = _numba.prune_old_kernel_caches(current, now=now)
+    # kept: the one in use (newest by its file) and the next most recent (1); deleted: 2
+    assert deleted == [dirs[1]]
+    assert dirs[2].exists() and dirs[0].exists()

@@ -219,3 +219,12 @@ def test_rkc_takes_no_pi_control(tmp_path):
         load_scenario(path)
     assert info.value.key == "run.solver.step_control" and info.value.line == 2
     assert "RKC, with its own control" in str(info.value)
+
+
+def test_the_scenario_and_the_simulation_name_the_same_pi_methods():
+    """scenario.COMPILED_SOLVERS (validation, without importing the simulation) and
+    simulate.COMPILED_METHODS (what takes the PI control) are one list written twice."""
+    from bogiesim.scenario import COMPILED_SOLVERS
+    from bogiesim.simulation.simulate import COMPILED_METHODS
+
+    assert tuple(COMPILED_METHODS) == COMPILED_SOLVERS

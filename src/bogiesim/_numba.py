@@ -72,11 +72,27 @@ def kernel_cache_dir() -> Path:
     return user / "bogiesim" / name
 
 
-#: old digests' cache directories kept beside the current one, and the age below which none
-#: is deleted: a process started on older sources (a long sweep's worker) may still read and
-#: write its own directory, and numba fails if that vanishes under it
+#: old digests' cache directories kept beside the current one, and the time since last use
+#: below which none is deleted: a process started on older sources (a long sweep's worker, a
+#: second checkout sharing $NUMBA_CACHE_DIR) may still use its directory, and would then
+#: recompile (numba recreates a vanished directory; only a write racing the deletion fails)
 KEEP_OLD_CACHES = 2
 MIN_CACHE_AGE_S = 86400.0
+
+
+def _last_used(directory: Path) -> float:
+    """The latest modification time of ``directory`` and of everything under it [s].
+
+    numba writes its index and code files two levels down (``numba-<digest>/<module>_<hash>/``),
+    so the directory's own time tells only when its first subfolder was made."""
+    latest = directory.stat().st_mtime
+    for root, _dirs, files in os.walk(directory):
+        for name in (".", *files):
+            try:
+                latest = max(latest, os.stat(os.path.join(root, name)).st_mtime)
+            except OSError:
+                pass
+    return latest
 
 
 def prune_old_kernel_caches(current: Path, now: float | None = None) -> list[Path]:
@@ -84,9 +100,10 @@ def prune_old_kernel_caches(current: Path, now: float | None = None) -> list[Pat
 
     Each edit of a kernel source leaves a directory of several MB behind. Only directories
     named like :func:`kernel_cache_dir`'s (``numba-`` and 16 hex digits) are touched: the
-    :data:`KEEP_OLD_CACHES` most recently modified stay, and of the rest only those not
-    modified for :data:`MIN_CACHE_AGE_S` go. Errors (a read-only or shared directory) are
-    ignored: pruning only saves space. Returns the directories deleted.
+    :data:`KEEP_OLD_CACHES` most recently used stay (:func:`_last_used`: the newest file in
+    them), and of the rest only those unused for :data:`MIN_CACHE_AGE_S` go. Errors (a
+    read-only or shared directory) are ignored: pruning only saves space. Returns the
+    directories deleted.
     """
     now = time.time() if now is None else now
     try:
@@ -95,13 +112,14 @@ def prune_old_kernel_caches(current: Path, now: float | None = None) -> list[Pat
             for d in current.parent.iterdir()
             if d != current and d.is_dir() and re.fullmatch(r"numba-[0-9a-f]{16}", d.name)
         ]
-        old.sort(key=lambda d: d.stat().st_mtime, reverse=True)
+        used = {d: _last_used(d) for d in old}
     except OSError:
         return []
+    old.sort(key=used.__getitem__, reverse=True)
     deleted = []
     for d in old[KEEP_OLD_CACHES:]:
         try:
-            if now - d.stat().st_mtime >= MIN_CACHE_AGE_S:
+            if now - used[d] >= MIN_CACHE_AGE_S:
                 shutil.rmtree(d)
                 deleted.append(d)
         except OSError:
