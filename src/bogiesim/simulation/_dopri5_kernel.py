@@ -132,9 +132,13 @@ def _max_lift(rec_w):
 
 
 @jit_inline
-def state_check(st, y, lateral_dofs, lateral_stop):
-    """After an accepted step: ``NON_FINITE`` for a non-finite state, ``LATERAL`` (the
-    largest displacement into ``st[ST_LATERAL]``) past the blow-up guard, else GO_ON."""
+def accept_step(st, t, t_new, y, lateral_dofs, lateral_stop):
+    """Book the accepted step [t, t_new] (``y`` its end state) and check the state:
+    ``NON_FINITE`` for a non-finite state, ``LATERAL`` (the largest displacement into
+    ``st[ST_LATERAL]``) past the blow-up guard, else GO_ON with the step's samples due
+    (phase 1) and t known below the lift limit. Shared by every compiled method."""
+    st[ST_T_OLD] = t
+    st[ST_T] = t_new
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
             return NON_FINITE
@@ -144,6 +148,8 @@ def state_check(st, y, lateral_dofs, lateral_stop):
     if worst > lateral_stop:
         st[ST_LATERAL] = worst
         return LATERAL
+    st[ST_PHASE] = 1.0
+    st[ST_T_OK] = t
     return GO_ON
 
 
@@ -311,14 +317,10 @@ def advance(
                     for j in range(k.shape[0]):
                         acc += k[j, i] * tab_p[j, c]
                     q[i, c] = acc
-            st[ST_T_OLD] = t
-            st[ST_T] = t_new
             st[ST_H_ABS] = h_abs
-            code = state_check(st, y, lateral_dofs, lateral_stop)
+            code = accept_step(st, t, t_new, y, lateral_dofs, lateral_stop)
             if code != GO_ON:
                 return code
-            st[ST_PHASE] = 1.0
-            st[ST_T_OK] = t
         code = step_samples(
             st, y, y_old, q, sample_t, lift_limit, out_t, out_y, out_dydt, out_rec,
             step_t, step_y, step_nsamp, cnt, t_bound, rec, args,

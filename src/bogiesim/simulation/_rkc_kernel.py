@@ -56,11 +56,9 @@ from bogiesim.simulation._dopri5_kernel import (
     ST_NFEV,
     ST_PHASE,
     ST_T,
-    ST_T_OK,
-    ST_T_OLD,
     TOO_SMALL_STEP,
     _f,
-    state_check,
+    accept_step,
     step_samples,
 )
 
@@ -158,6 +156,20 @@ def _spectral_radius(t, y, f, v, fv, rec, args):
     for i in range(n):
         v[i] -= y[i]
     return RHO_SAFETY * sigma, calls
+
+
+@jit_inline
+def _refresh_rho(st, t, y, f, v, fv, rec, args):
+    """A new spectral-radius estimate at (t, y) (:func:`_spectral_radius`) into ``st``:
+    the radius, its calls counted, fresh (age 0), no new one due."""
+    rho, calls = _spectral_radius(t, y, f, v, fv, rec, args)
+    st[ST_RHO] = rho
+    st[ST_NFEV] += calls
+    st[ST_RHO_CALLS] += calls
+    st[ST_N_RHO] += 1.0
+    st[ST_NEW_RHO] = 0.0
+    st[ST_RHO_FRESH] = 1.0
+    st[ST_RHO_AGE] = 0.0
 
 
 @jit_inline
@@ -284,14 +296,7 @@ def advance(
             t = st[ST_T]
             min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
             if st[ST_NEW_RHO] != 0.0:
-                rho, calls = _spectral_radius(t, y, f, v, fv, rec, args)
-                st[ST_RHO] = rho
-                st[ST_NFEV] += calls
-                st[ST_RHO_CALLS] += calls
-                st[ST_N_RHO] += 1.0
-                st[ST_NEW_RHO] = 0.0
-                st[ST_RHO_FRESH] = 1.0
-                st[ST_RHO_AGE] = 0.0
+                _refresh_rho(st, t, y, f, v, fv, rec, args)
             if st[ST_H_ABS] == 0.0:
                 h_max = min(max_step, t_bound - t)
                 st[ST_H_ABS] = _initial_step(t, y, f, st[ST_RHO], h_max, min_step, y_new,
@@ -319,13 +324,7 @@ def advance(
                 h_abs = h * max(reject_min, SAFETY / err ** (1.0 / 3.0))
                 rejected = True
                 if st[ST_RHO_FRESH] == 0.0:  # re-estimate ρ, unless this step's is fresh
-                    rho, calls = _spectral_radius(t, y, f, v, fv, rec, args)
-                    st[ST_RHO] = rho
-                    st[ST_NFEV] += calls
-                    st[ST_RHO_CALLS] += calls
-                    st[ST_N_RHO] += 1.0
-                    st[ST_RHO_FRESH] = 1.0
-                    st[ST_RHO_AGE] = 0.0
+                    _refresh_rho(st, t, y, f, v, fv, rec, args)
             # accept; the next step from rkc.f's control
             factor = max_factor
             if st[ST_N_ACCEPTED] == 0.0:
@@ -355,13 +354,9 @@ def advance(
             for i in range(n):
                 y[i] = y_new[i]
                 f[i] = f_new[i]
-            st[ST_T_OLD] = t
-            st[ST_T] = t_new
-            code = state_check(st, y, lateral_dofs, lateral_stop)
+            code = accept_step(st, t, t_new, y, lateral_dofs, lateral_stop)
             if code != GO_ON:
                 return code
-            st[ST_PHASE] = 1.0
-            st[ST_T_OK] = t
         code = step_samples(
             st, y, y_old, q, sample_t, lift_limit, out_t, out_y, out_dydt, out_rec,
             step_t, step_y, step_nsamp, cnt, t_bound, rec, args,
