@@ -96,11 +96,21 @@ def run(a, y0, t_end, rtol, atol, sample_t, n_blocks_max=10000):
             break
     return {"code": code, "t": ts, "y": ys, "steps": steps, "nfev": st[D.ST_NFEV],
             "rho": st[R.ST_RHO], "stages_max": st[R.ST_STAGES_MAX],
-            "rho_calls": st[R.ST_RHO_CALLS]}
+            "rho_calls": st[R.ST_RHO_CALLS], "rho_estimates": st[R.ST_N_RHO],
+            "rho_unconverged": st[R.ST_RHO_UNCONVERGED]}
 
-c = data["controlled"]
-out["controlled"] = run(np.array(c["A"]), np.array(c["y0"]), c["T"], c["rtol"], c["atol"],
-                        np.array(c["samples"]))
+for key in ("controlled", "rotating"):
+    c = data[key]
+    out[key] = run(np.array(c["A"]), np.array(c["y0"]), c["T"], c["rtol"], c["atol"],
+                   np.array(c["samples"]))
+
+# the power iteration alone from y (its first direction F(y), as at a run's start)
+p = data["power"]
+a, y = np.array(p["A"]), np.array(p["y"])
+f = a @ y
+v, fv = f.copy(), np.empty_like(y)
+rho, calls, converged = R._spectral_radius(0.0, y, f, v, fv, records(), (a,))
+out["power"] = {"rho": rho, "calls": calls, "converged": bool(converged)}
 print(json.dumps(out))
 """
 
@@ -117,12 +127,21 @@ FIXED = {"A": [[-1.0, 2.0, 0.0], [-2.0, -1.0, 0.0], [0.0, 0.0, -1.0e3]], "y0": Y
          "T": 0.2, "s": 8, "n_steps": [50, 100, 200, 400]}  # fmt: skip
 CONTROLLED = {"A": A_TEST, "y0": Y0_TEST, "T": 2.0, "rtol": 1e-6, "atol": 1e-9,
               "samples": np.linspace(0.0, 2.0, 41).tolist()}  # fmt: skip
+#: a rotation-dominated, non-normal Jacobian: eigenvalues ±10i (equal modulus), but
+#: ‖A v‖/‖v‖ is 100 along y and 1 along x; from y = (1, 0) the power iteration's direction
+#: alternates between the axes and its estimates between 100 and 1: it cannot converge
+A_ROTATION = [[0.0, -100.0], [1.0, 0.0]]
+POWER = {"A": A_ROTATION, "y": [1.0, 0.0]}
+#: the same with damping (eigenvalues -1 ± 10i) in a controlled run: every estimate fails
+ROTATING = {"A": [[-1.0, -100.0], [1.0, -1.0]], "y0": [1.0, 0.0], "T": 0.5, "rtol": 1e-5,
+            "atol": 1e-8, "samples": np.linspace(0.0, 0.5, 11).tolist()}  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def plain_run():
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    data = {"one_step": ONE_STEP, **FIXED, "controlled": CONTROLLED}
+    data = {"one_step": ONE_STEP, **FIXED, "controlled": CONTROLLED, "rotating": ROTATING,
+            "power": POWER}  # fmt: skip
     proc = subprocess.run(
         [sys.executable, "-c", RUN], input=json.dumps(data), capture_output=True, text=True,
         env=env, timeout=600, check=False,
@@ -203,6 +222,55 @@ def test_controlled_run_is_stable_far_beyond_explicit_steps(plain_run):
     assert np.all(np.abs(np.array(run["y"])[:, 2]) < 1e-9)
     # the power iteration's estimate: 1.2 |lambda|max (rkc.f's safety), to its 1 % test
     assert abs(run["rho"] / (1.2 * abs(LAMBDA_STIFF)) - 1.0) < 0.02
+    assert run["rho_unconverged"] == 0  # a dominant real mode: every estimate converges
+
+
+def test_a_power_iteration_that_cannot_converge_bounds_the_radius(plain_run):
+    # A_ROTATION: the oracle is the spectral radius |λ| = 10 from numpy's eigenvalues, and
+    # ‖A v‖/‖v‖ on the two axes (1 and 100) that the iterates alternate between. rkc.f stops
+    # here (idid = 6); its last estimate (the 50th: 1 on the x axis) would be 10 times
+    # below |λ|. The kernel takes the largest, an upper bound (the geometric mean of the
+    # estimates tends to |λ|), times the safety 1.2, and says that it did not converge
+    power = plain_run["power"]
+    radius = max(abs(np.linalg.eigvals(np.array(A_ROTATION))))
+    assert not power["converged"]
+    assert power["calls"] == R.RHO_ITERATIONS
+    assert power["rho"] >= R.RHO_SAFETY * radius
+    # the finite-difference products of a linear F are exact to round-off: 1e-9 relative
+    assert abs(power["rho"] / (R.RHO_SAFETY * 100.0) - 1.0) < 1e-9
+
+
+def test_a_run_counts_the_estimates_that_did_not_converge(plain_run):
+    # y' = A y with eigenvalues -1 ± 10i (equal modulus, non-normal): the power iterations
+    # fail (measured 10 of 11: one started from a direction whose two estimates happened to
+    # agree to 1 %), they are counted, and the run goes on to the exact solution (expm)
+    # within its tolerances, as the controlled run above
+    run = plain_run["rotating"]
+    assert run["code"] == D.FINISHED
+    assert run["rho_estimates"] >= 2  # the first and the periodic/after-rejection ones
+    assert run["rho_estimates"] / 2 <= run["rho_unconverged"] <= run["rho_estimates"]
+    a, y0 = np.array(ROTATING["A"]), np.array(ROTATING["y0"])
+    exact = np.array([expm(a * ti) @ y0 for ti in run["t"]])
+    n_steps = len(run["steps"])
+    # the global error at most the sum of the local tolerances (as above): |y| <= 1
+    tolerance = n_steps * (ROTATING["atol"] + ROTATING["rtol"])
+    assert np.max(np.abs(np.array(run["y"]) - exact)) <= tolerance, n_steps
+
+
+def test_the_run_warns_of_power_iterations_that_did_not_converge():
+    # the count reaches the run's statistics and its message (a warning, not a failure)
+    from bogiesim.simulation.simulate import _RKCLoop, rkc_warning
+
+    loop = _RKCLoop.__new__(_RKCLoop)  # _finish reads only the integrator state
+    st = np.zeros(R.NST_RKC)
+    st[R.ST_N_ACCEPTED], st[R.ST_N_RHO], st[R.ST_RHO_UNCONVERGED] = 100.0, 40.0, 3.0
+    loop._finish(st)
+    assert loop.extra_stats["rkc_radius_unconverged"] == 3
+    text = rkc_warning(loop.extra_stats)
+    assert text.startswith("warning: RKC's spectral-radius estimate did not converge in 3 of 40")
+    st[R.ST_RHO_UNCONVERGED] = 0.0
+    loop._finish(st)
+    assert rkc_warning(loop.extra_stats) is None
 
 
 def test_rkc_takes_no_pi_control(tmp_path):

@@ -22,7 +22,13 @@ The method, error estimate, step control and spectral-radius estimate of the RKC
   side (rkc.f's ``rkcrho``: perturbations of size √u ‖y‖ along the last eigen-direction,
   until two estimates agree to 1 %, at most :data:`RHO_ITERATIONS`), times 1.2; estimated
   at the first step, every :data:`RHO_EVERY` accepted steps and after a rejection (unless
-  just estimated); its calls are counted in ``st[ST_NFEV]``;
+  just estimated); its calls are counted in ``st[ST_NFEV]``. Where the iteration does not
+  converge (rkc.f stops with ``idid = 6``) the largest of its estimates is taken, times
+  1.2, and ``st[ST_RHO_UNCONVERGED]`` counts it: with dominant eigenvalues of equal
+  modulus (a complex pair) the direction turns from iteration to iteration and the
+  estimates σ_k = ‖J v_k‖/‖v_k‖ oscillate, but their product is ‖J^k v_0‖/‖v_0‖ ~ |λ|^k,
+  so their geometric mean tends to |λ| and the largest bounds it from above: more stages
+  than needed, not fewer (the last one, rkc.f's, may lie far below |λ|);
 - error estimate (1/15)[12(y_n - y_{n+1}) + 6h(F_n + F_{n+1})] in Hairer's RMS norm with
   ``atol + max(|y_n|, |y_{n+1}|) rtol`` (as DOPRI5 and BS23); accepted when ≤ 1;
 - step control (rkc.f): after an accepted step h times
@@ -91,7 +97,8 @@ ST_STAGES_MAX = NST + 6  # the most stages a step took
 ST_RHO_CALLS = NST + 7  # right-hand-side calls of the power iterations (in ST_NFEV too)
 ST_N_RHO = NST + 8  # estimates of ρ
 ST_STAGES_SUM = NST + 9  # stages of the accepted steps, summed
-NST_RKC = NST + 10
+ST_RHO_UNCONVERGED = NST + 10  # estimates of ρ whose power iteration did not converge
+NST_RKC = NST + 11
 
 # ---- control ``ctl`` (float64) -----------------------------------------------------------
 CTL_MAX_STAGES = 0
@@ -112,8 +119,10 @@ def _norm2(x):
 @jit_inline
 def _spectral_radius(t, y, f, v, fv, rec, args):
     """ρ of the Jacobian at (t, y) by a nonlinear power iteration (rkc.f's ``rkcrho``):
-    returns (1.2 σ, calls); ``v`` holds the last eigen-direction on entry (``f`` at the
-    start) and the new one on exit; ``fv`` scratch."""
+    returns (1.2 σ, calls, converged), σ the last estimate, or the largest one if the
+    iteration did not converge in :data:`RHO_ITERATIONS` (the module docstring); ``v`` holds
+    the last eigen-direction on entry (``f`` at the start) and the new one on exit; ``fv``
+    scratch."""
     n = y.shape[0]
     sqrtu = math.sqrt(UROUND)
     ynrm, vnrm = _norm2(y), _norm2(v)
@@ -134,7 +143,9 @@ def _spectral_radius(t, y, f, v, fv, rec, args):
         for i in range(n):
             v[i] = dynrm
     sigma = 0.0
+    sigma_max = 0.0
     calls = 0
+    converged = False
     for it in range(RHO_ITERATIONS):
         _f(t, v, fv, rec, args)
         calls += 1
@@ -145,7 +156,9 @@ def _spectral_radius(t, y, f, v, fv, rec, args):
         dfnrm = math.sqrt(acc)
         sigma_last = sigma
         sigma = dfnrm / dynrm
+        sigma_max = max(sigma_max, sigma)
         if it >= 1 and abs(sigma - sigma_last) <= max(sigma, 1e-300) * RHO_AGREE:
+            converged = True
             break
         if dfnrm != 0.0:
             for i in range(n):
@@ -155,14 +168,17 @@ def _spectral_radius(t, y, f, v, fv, rec, args):
             v[j] = y[j] - (v[j] - y[j])
     for i in range(n):
         v[i] -= y[i]
-    return RHO_SAFETY * sigma, calls
+    return RHO_SAFETY * (sigma if converged else sigma_max), calls, converged
 
 
 @jit_inline
 def _refresh_rho(st, t, y, f, v, fv, rec, args):
     """A new spectral-radius estimate at (t, y) (:func:`_spectral_radius`) into ``st``:
-    the radius, its calls counted, fresh (age 0), no new one due."""
-    rho, calls = _spectral_radius(t, y, f, v, fv, rec, args)
+    the radius, its calls counted (and a non-converged iteration), fresh (age 0), no new one
+    due."""
+    rho, calls, converged = _spectral_radius(t, y, f, v, fv, rec, args)
+    if not converged:
+        st[ST_RHO_UNCONVERGED] += 1.0
     st[ST_RHO] = rho
     st[ST_NFEV] += calls
     st[ST_RHO_CALLS] += calls

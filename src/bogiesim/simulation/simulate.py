@@ -760,6 +760,13 @@ class _RKCLoop(_CompiledLoop):
 
         return st, y, y_old, q, advance
 
+    def integrate(self) -> tuple[str, str, float | None]:
+        """As the compiled loop's; the message warns of power iterations that did not
+        converge (:func:`rkc_warning`)."""
+        status, message, t_stop = super().integrate()
+        warning = rkc_warning(self.extra_stats)
+        return status, message if warning is None else f"{message}; {warning}", t_stop
+
     def _finish(self, st: np.ndarray) -> None:
         accepted = max(st[R.ST_N_ACCEPTED], 1.0)
         self.extra_stats = {
@@ -768,7 +775,25 @@ class _RKCLoop(_CompiledLoop):
             "rkc_spectral_radius": float(st[R.ST_RHO]),
             "rkc_radius_estimates": int(st[R.ST_N_RHO]),
             "rkc_radius_calls": int(st[R.ST_RHO_CALLS]),
+            "rkc_radius_unconverged": int(st[R.ST_RHO_UNCONVERGED]),
         }
+
+
+def rkc_warning(stats: dict) -> str | None:
+    """The warning of an RKC run's statistics whose spectral-radius power iterations did not
+    all converge (``rkc_radius_unconverged`` > 0), else None. Such an estimate is the
+    largest of the iteration's (:mod:`._rkc_kernel`): an upper bound, so the run goes on,
+    with perhaps more stages than needed; the usual cause is a dominant oscillatory mode,
+    outside the thin strip along the real axis that RKC is made for."""
+    n = stats.get("rkc_radius_unconverged", 0)
+    if not n:
+        return None
+    return (
+        f"warning: RKC's spectral-radius estimate did not converge in {n} of "
+        f"{stats['rkc_radius_estimates']} power iterations ({R.RHO_ITERATIONS} calls each; "
+        "their largest estimate was used): a dominant oscillatory mode, for which BS23 or "
+        "DOPRI5 suit better (docs/dynamics.md, RKC)"
+    )
 
 
 def rkc_control() -> np.ndarray:
