@@ -296,3 +296,28 @@ def test_the_scenario_and_the_simulation_name_the_same_pi_methods():
     from bogiesim.simulation.simulate import COMPILED_METHODS
 
     assert tuple(COMPILED_METHODS) == COMPILED_SOLVERS
+
+
+def test_a_runs_message_ends_with_the_warning(monkeypatch):
+    # the compiled run on the vehicle, from its nominal state (not the settled start of a
+    # scenario: its first estimate did not converge, measured), and with the count set where
+    # the loop reads it: the message and the statistics carry it
+    from bogiesim.resources import find_data_file
+    from bogiesim.simulation import simulate as S
+    from bogiesim.simulation.model import build_model
+
+    model = build_model(load_scenario(find_data_file("straight_disturbance.yaml", "scenarios")))
+    run = S.simulate(model, model.nominal_state(), 2e-3, method="RKC")
+    assert run.stats["rkc_radius_unconverged"] >= 1
+    assert run.message == f"reached t = 0.002 s; {S.rkc_warning(run.stats)}"
+    original = S._RKCLoop._finish
+
+    def unconverged(self, st):
+        st[R.ST_RHO_UNCONVERGED] = 2.0
+        original(self, st)
+
+    monkeypatch.setattr(S._RKCLoop, "_finish", unconverged)
+    result = S.simulate(model, model.nominal_state(), 2e-3, method="RKC")
+    assert result.status == "completed"
+    assert result.message == f"reached t = 0.002 s; {S.rkc_warning(result.stats)}"
+    assert result.stats["rkc_radius_unconverged"] == 2

@@ -791,8 +791,8 @@ def rkc_warning(stats: dict) -> str | None:
     return (
         f"warning: RKC's spectral-radius estimate did not converge in {n} of "
         f"{stats['rkc_radius_estimates']} power iterations ({R.RHO_ITERATIONS} calls each; "
-        "their largest estimate was used): a dominant oscillatory mode, for which BS23 or "
-        "DOPRI5 suit better (docs/dynamics.md, RKC)"
+        "their largest estimate was used): usually a dominant oscillatory mode, for which "
+        "BS23 or DOPRI5 suit better (docs/dynamics.md, RKC)"
     )
 
 
