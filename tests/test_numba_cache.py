@@ -145,3 +145,26 @@ def test_a_directory_is_judged_by_its_newest_file(tmp_path):
     # kept: the one in use (newest by its file) and the next most recent (1); deleted: 2
     assert deleted == [dirs[1]]
     assert dirs[2].exists() and dirs[0].exists()
+
+
+def test_is_cached_matches_the_last_arguments_alone_when_asked():
+    """The integrators' block loops are asked for by their last arguments only (the model's
+    records and kernel arguments, bogiesim.sweep.worker.run_kernels): a version whose last
+    parameters have those types counts, one for other types does not."""
+    import numpy as np
+
+    from bogiesim.contact._hertz_kernel import hertz_from_penetration
+    from bogiesim.contact.hertz import hertz_table
+    from bogiesim.contact.strips import local_strip_tables
+
+    args = (2e-5, 1.0, 5.0, 1.15e11, hertz_table())
+    hertz_from_penetration(*args)  # compiled or loaded: in the cache now
+    assert _numba.is_cached(hertz_from_penetration, args[-2:], trailing=True)
+    assert _numba.is_cached(hertz_from_penetration, args[-1:], trailing=True)
+    assert not _numba.is_cached(hertz_from_penetration, (local_strip_tables(),), trailing=True)
+    assert not _numba.is_cached(hertz_from_penetration, (np.int8(1), args[-1]), trailing=True)
+    assert not _numba.is_cached(hertz_from_penetration, args[-2:])  # not the whole signature
+    versions = [_numba.Version(hertz_from_penetration, args[-1:], trailing=True),
+                (hertz_from_penetration, args)]  # fmt: skip
+    assert _numba.all_cached(versions)
+    assert not _numba.all_cached([*versions, (hertz_from_penetration, (np.int8(1), *args[1:]))])

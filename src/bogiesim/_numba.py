@@ -32,6 +32,7 @@ import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import NamedTuple
 
 import numba
 from numba.core.errors import TypingError
@@ -195,10 +196,12 @@ def compiled_entry(dispatcher, args: tuple):
         return dispatcher
 
 
-def is_cached(dispatcher, args: tuple | None = None) -> bool:
+def is_cached(dispatcher, args: tuple | None = None, *, trailing: bool = False) -> bool:
     """Whether a kernel has an up-to-date compiled version in numba's on-disk cache: one for
     the types of ``args`` if given (a kernel compiled per normal-contact model has one per
-    model), else any.
+    model), else any; with ``trailing``, one whose last parameters have the types of
+    ``args`` (the integrators' block loops: the model's records and kernel arguments are
+    their last two and the only ones whose types differ between runs).
 
     Reads numba's cache index (private API: any failure answers False, which only costs a
     needless notice).
@@ -208,21 +211,40 @@ def is_cached(dispatcher, args: tuple | None = None) -> bool:
         if args is None:
             return bool(index)
         signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if trailing:
+            return any(tuple(key[0])[-len(signature) :] == signature for key in index)
         return any(key[0] == signature for key in index)
     except Exception:
         return False
 
 
+class Version(NamedTuple):
+    """A compiled version of a kernel that a command needs (:func:`is_cached`'s arguments)."""
+
+    dispatcher: object
+    args: tuple | None = None
+    trailing: bool = False
+
+
+def all_cached(versions) -> bool:
+    """Whether every one of ``versions`` (each a :class:`Version`, a pair (dispatcher,
+    arguments) or a dispatcher) is in numba's on-disk cache (:func:`is_cached`)."""
+    for v in versions:
+        v = Version(*v) if isinstance(v, tuple) else Version(v)
+        if not is_cached(v.dispatcher, v.args, trailing=v.trailing):
+            return False
+    return True
+
+
 def compile_notice(dispatchers, seconds: float, stream=None) -> bool:
     """Print one line before a first run compiles: what happens and about how long.
 
-    ``dispatchers`` are the kernels the command calls first, each a dispatcher or a pair
-    (dispatcher, arguments) for a version for those arguments' types; the notice is printed
-    when any of them has no cached compiled version (a first run after install, after a
-    kernel changed or with another normal-contact model). Returns whether it was printed.
+    ``dispatchers`` are the compiled versions the command calls first (as
+    :func:`all_cached`'s); the notice is printed when any of them is not in the cache (a
+    first run after install, after a kernel changed, or with another normal-contact model or
+    integrator). Returns whether it was printed.
     """
-    pairs = [d if isinstance(d, tuple) else (d, None) for d in dispatchers]
-    if all(is_cached(d, args) for d, args in pairs):
+    if all_cached(dispatchers):
         return False
     print(
         f"compiling numba kernels (first run only, about {seconds:.0f} s; cached afterwards)",

@@ -21,6 +21,7 @@ import pytest
 from bogiesim.cli import main
 from bogiesim.experiments import parallel_map, using_engine
 from bogiesim.resources import find_data_file
+from bogiesim.scenario import scenario_from_text
 from bogiesim.sweep import Engine
 from bogiesim.sweep.runner import run_sweep
 from bogiesim.sweep.spec import load_spec
@@ -279,3 +280,24 @@ def test_resume_after_a_kill_runs_only_the_missing_cases(engine, tmp_path):
     assert report.skipped >= done and report.skipped + report.ran == 11
     assert report.statuses == {"completed": 11}
     assert not list((out / "cases").glob("*.partial"))
+
+
+def test_the_warm_up_takes_one_case_of_each_normal_model_and_integrator(tmp_path):
+    # issue 12: the kernels are compiled once per normal-contact model (the tables' type)
+    # and integrator (BS23 and DOPRI5 share a block loop; scipy's methods have none), so a
+    # sweep's warm-up needs one case of each combination, and a speed changes none
+    from bogiesim.sweep.worker import kernel_key, kernel_variants
+
+    extra = ("  - {id: hz, contact.normal: hertz}\n  - {id: hz_rkc, contact.normal: hertz, "
+             "run.solver.method: RKC}\n  - {id: dp, run.solver.method: DOPRI5}\n"
+             "  - {id: rk, run.solver.method: RK45}\n")  # fmt: skip
+    spec = load_spec(write_spec(tmp_path, speeds=(50, 60, 80), extra=extra))
+    by_id = {c.id: c.scenario for c in spec.cases}
+    assert kernel_key(by_id["dp"]) == kernel_key(by_id["solid_irw"])  # DOPRI5 = BS23's loop
+    variants = kernel_variants(c.scenario for c in spec.cases)
+    # the grid's three speeds and the IRW case: one (kik_piotrowski, BS23); then Hertz with
+    # BS23, Hertz with RKC, and RK45 (no compiled loop): in the cases' order
+    keys = [kernel_key(scenario_from_text(t)) for t in variants]
+    assert keys == [("run", "kik_piotrowski", "BS23/DOPRI5"), ("run", "hertz", "BS23/DOPRI5"),
+                    ("run", "hertz", "RKC"), ("run", "kik_piotrowski", "scipy")]  # fmt: skip
+    assert variants[0] == spec.cases[0].text()

@@ -103,12 +103,12 @@ def _terminate(signum, frame) -> None:
     raise KeyboardInterrupt(f"terminated by signal {signal.Signals(signum).name}")
 
 
-def _compile(model) -> None:
-    """Compile the kernels a run calls first (the right-hand side, the rigid contact pose,
-    the compiled integrator's block loop), before any file is open."""
+def _compile(model, method: str) -> None:
+    """Compile the kernels a run with the integrator ``method`` calls first (the right-hand
+    side, the rigid contact pose, the integrator's block loop), before any file is open."""
     from bogiesim.sweep.worker import warm_up_model
 
-    warm_up_model(model)
+    warm_up_model(model, method)
 
 
 def _check_type(scenario, path: Path) -> None:
@@ -137,9 +137,10 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         check_output_folder(figures, "--plot folder")
     model = build_model(scenario)
-    if compile_notice(run_kernels(model), seconds=COLD_COMPILE_S):
+    method = scenario.run.solver.method
+    if compile_notice(run_kernels(model, method), seconds=COLD_COMPILE_S):
         with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
-            _compile(model)
+            _compile(model, method)
     t_end = end_time(model, scenario.run.end_time(model.track.length))
     bar = None if args.quiet else ProgressBar(t_end, model.speed, model.start_distance)
     # a batch system's SIGTERM stops the run like Ctrl-C: status "interrupted", valid file

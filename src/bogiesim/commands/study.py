@@ -93,12 +93,12 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"--scenario {args.scenario}: type must be flange_climb")
         scenario = str(args.scenario.resolve())  # the workers' folder may not be ours
     out = out.resolve()
-    kinds = sorted({KINDS[t] for t in targets})
-    _compile_first(kinds)  # before anything is written: Ctrl-C there leaves nothing
+    warm = _warm_ups(sorted({KINDS[t] for t in targets}), scenario)
+    _compile_first(warm)  # before anything is written: Ctrl-C there leaves nothing
     q = 1 if args.quick else 0
     previous = signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: as Ctrl-C
     try:
-        with _engine(args.workers, args.scheduler, kinds) as engine:
+        with _engine(args.workers, args.scheduler, warm) as engine:
             out.mkdir(parents=True, exist_ok=True)  # once the engine runs
             for target in targets:
                 t0 = time.perf_counter()
@@ -130,21 +130,33 @@ def _terminate(signum, frame) -> None:
     raise KeyboardInterrupt(f"terminated by signal {signal.Signals(signum).name}")
 
 
-def _compile_first(kinds: Sequence[str]) -> None:
+def _warm_ups(kinds: Sequence[str], rig_scenario: str | None) -> list:
+    """What the targets' cases compile (:data:`bogiesim.sweep.worker.WarmUp`, one per kind):
+    the rig of ``rig_scenario`` (--scenario; None: the shipped one) and the curving runs'
+    scenario (their normal-contact model and integrator)."""
+    from bogiesim.experiments.curving import repo_scenario
+    from bogiesim.scenario import load_scenario
+
+    paths = {"flange_climb": rig_scenario, "run": repo_scenario()}
+    return [(k, (load_scenario(paths[k]).to_yaml(),) if paths[k] else ()) for k in kinds]
+
+
+def _compile_first(warm: Sequence) -> None:
     """On a cold numba cache, compile here once (one notice, Ctrl-C ends it at once) so that
     the workers start from the cache instead of compiling side by side."""
     from bogiesim._numba import compile_notice, exit_on_interrupt
     from bogiesim.sweep.worker import COLD_COMPILE_S, kernels, warm_up
 
-    for kind in kinds:
-        if compile_notice(kernels(kind), seconds=COLD_COMPILE_S):
+    for kind, scenarios in warm:
+        if compile_notice(kernels(kind, scenarios), seconds=COLD_COMPILE_S):
             with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
-                warm_up(kind)
+                warm_up(kind, scenarios)
 
 
 @contextlib.contextmanager
-def _engine(workers: int | None, scheduler: str | None, kinds: Sequence[str]):
-    """The engine of the study's cases (None: in this process, for ``--workers 1``)."""
+def _engine(workers: int | None, scheduler: str | None, warm: Sequence):
+    """The engine of the study's cases (None: in this process, for ``--workers 1``), its
+    workers warmed up for ``warm`` (:func:`_warm_ups`)."""
     if workers == 1 and scheduler is None:
         yield None
         return
@@ -152,7 +164,7 @@ def _engine(workers: int | None, scheduler: str | None, kinds: Sequence[str]):
     from bogiesim.sweep.engine import Engine, EngineError
 
     try:
-        engine = Engine(workers=workers, scheduler=scheduler, warm=kinds).__enter__()
+        engine = Engine(workers=workers, scheduler=scheduler, warm=warm).__enter__()
     except EngineError as exc:
         raise CommandError(str(exc)) from None
     try:

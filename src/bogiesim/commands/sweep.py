@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)  # every case validated before anything runs
     out = check_output_folder(args.out, "--out")
     print(f"sweep: {len(spec.cases)} {spec.kind} cases from {spec.base}")
-    _compile_first(spec.kind)
+    _compile_first(spec)
     from bogiesim.sweep.engine import EngineError
     from bogiesim.sweep.runner import SUMMARY, run_sweep
 
@@ -75,14 +75,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _compile_first(kind: str) -> None:
-    """On a cold numba cache, compile here once (one notice; Ctrl-C ends it at once)."""
+def _compile_first(spec) -> None:
+    """On a cold numba cache, compile here once what the cases run (one notice; Ctrl-C ends
+    it at once): each normal-contact model and integrator among them."""
     from bogiesim._numba import compile_notice, exit_on_interrupt
-    from bogiesim.sweep.worker import COLD_COMPILE_S, kernels, warm_up
+    from bogiesim.sweep.worker import COLD_COMPILE_S, kernel_variants, kernels, warm_up
 
-    if compile_notice(kernels(kind), seconds=COLD_COMPILE_S):
+    variants = kernel_variants(c.scenario for c in spec.cases)
+    if compile_notice(kernels(spec.kind, variants), seconds=COLD_COMPILE_S):
         with exit_on_interrupt("stopped: interrupted while compiling; nothing was written"):
-            warm_up(kind)
+            warm_up(spec.kind, variants)
 
 
 def _plot(args: argparse.Namespace) -> int:

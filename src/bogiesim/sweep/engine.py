@@ -18,7 +18,8 @@ whose workers have bogiesim installed). Guarantees:
   it and the case it ran is reported lost (``worker_lost``), the others go on;
 - a case is tried once: a case that kills its worker is not sent to the next one
   (``distributed.scheduler.allowed-failures: 0`` on the local scheduler);
-- each worker warms its numba cache once (:func:`bogiesim.sweep.worker.warm_up`).
+- each worker warms its numba cache once (:func:`bogiesim.sweep.worker.warm_up`), for the
+  normal-contact models and integrators of the cases (``warm``).
 
 :meth:`Engine.run` yields ``(index, Outcome)`` as cases finish and draws the progress line.
 """
@@ -120,7 +121,7 @@ class Engine:
         workers: int | None = None,
         scheduler: str | None = None,
         *,
-        warm: Sequence[str] = (),
+        warm: Sequence[str | tuple[str, tuple[str, ...]]] = (),
         memory_limit: int = WORKER_MEMORY_LIMIT,
     ):
         self.workers = workers
@@ -169,12 +170,15 @@ class Engine:
         return self
 
     def _warm_up(self) -> None:
-        """Load the numba kernels of each kind of case once on every worker."""
+        """Load the numba kernels of each of ``warm`` once on every worker: a kind of case
+        (its shipped default scenario's) or a :data:`bogiesim.sweep.worker.WarmUp`, a kind
+        and the scenarios (YAML texts) whose normal models and integrators the cases use."""
         from bogiesim.sweep.worker import warm_up
 
         try:
-            for kind in self.warm:
-                self.client.run(warm_up, kind)
+            for item in self.warm:
+                kind, scenarios = (item, ()) if isinstance(item, str) else item
+                self.client.run(warm_up, kind, tuple(scenarios))
         except Exception as exc:  # e.g. a remote worker without bogiesim
             self.close()
             raise EngineError(f"warming the workers up failed: {type(exc).__name__}: {exc} "

@@ -7,9 +7,9 @@ about 2.5 s per worker process, paid by two processes at once on two cores). On 
 numba cache nothing is compiled here: the workers compile on their first case.
 """
 
-from bogiesim._numba import is_cached
+from bogiesim._numba import all_cached
 from bogiesim.sweep.worker import kernels, warm_up
 
-for _kind in ("run", "flange_climb"):
-    if all(is_cached(k) for k in kernels(_kind)):
+for _kind in ("run", "flange_climb"):  # their shipped defaults' (the engine warms the cases')
+    if all_cached(kernels(_kind)):
         warm_up(_kind)

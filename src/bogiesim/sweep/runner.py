@@ -23,6 +23,7 @@ from pathlib import Path
 from bogiesim.sweep import cases as C
 from bogiesim.sweep.engine import Engine, Outcome, Progress, local_workers
 from bogiesim.sweep.spec import Case, Spec
+from bogiesim.sweep.worker import WarmUp, kernel_variants
 
 SUMMARY = "summary.csv"
 CASES = "cases"
@@ -95,7 +96,8 @@ def run_sweep(
     write_summary(out / SUMMARY, spec, rows, metrics)
     jobs = [C.Job(c.id, c.kind, c.text(), str(case_file(out, c)), tuple(metrics)) for c in todo]
     try:
-        for job, row in _execute(jobs, workers, scheduler, progress, spec.kind, engine):
+        warm = (spec.kind, kernel_variants(c.scenario for c in todo))
+        for job, row in _execute(jobs, workers, scheduler, progress, warm, engine):
             rows[job.case] = row
             report.ran += 1
             write_summary(out / SUMMARY, spec, rows, metrics)
@@ -107,8 +109,9 @@ def run_sweep(
     return report
 
 
-def _execute(jobs: list, workers, scheduler, progress: bool, kind: str, engine=None):
-    """(job, row) of every job as it finishes, in this process or on the engine."""
+def _execute(jobs: list, workers, scheduler, progress: bool, warm: WarmUp, engine=None):
+    """(job, row) of every job as it finishes, in this process or on the engine (its
+    workers warmed up for ``warm``)."""
     if not jobs:
         return
     if engine is not None:
@@ -125,7 +128,7 @@ def _execute(jobs: list, workers, scheduler, progress: bool, kind: str, engine=N
         bar.show(len(jobs), 0, failed, final=True)
         return
     n = min(local_workers(workers), len(jobs))
-    with Engine(workers=n, scheduler=scheduler, warm=[kind]) as own:
+    with Engine(workers=n, scheduler=scheduler, warm=[warm]) as own:
         yield from _on_engine(own, jobs, progress)
 
 

@@ -15,6 +15,9 @@ import os
 import resource
 import signal
 import sys
+from collections.abc import Sequence
+
+import numpy as np
 
 #: prctl option: the signal the calling process gets when its parent dies (linux/prctl.h)
 PR_SET_PDEATHSIG = 1
@@ -49,27 +52,83 @@ def dask_setup(server) -> None:
             pass
 
 
-def warm_up(kind: str) -> float:
+#: what a warm-up compiles (or loads): a kind of case (``run`` or ``flange_climb``) and the
+#: YAML texts of the scenarios whose kernels it needs (:func:`kernel_variants`; none: the
+#: shipped default of the kind). Plain strings: it goes to every Dask worker
+WarmUp = tuple[str, tuple[str, ...]]
+
+#: the shipped scenario a kind of case warms up when given none
+DEFAULT_SCENARIO = {"run": "straight_disturbance.yaml", "flange_climb": "flange_climb.yaml"}
+
+
+def warm_up(kind: str, scenarios: Sequence[str] = ()) -> float:
     """Load (compile on a cold cache) the numba kernels of one kind of case, ``run`` or
-    ``flange_climb``, by evaluating the shipped model once; returns the seconds it took."""
+    ``flange_climb``, for each of ``scenarios`` (YAML texts; none: the kind's shipped
+    default) by evaluating its model once; returns the seconds it took. A kernel is compiled
+    once per normal-contact model and integrator (:func:`kernel_key`): give one scenario of
+    each combination the cases use (:func:`kernel_variants`)."""
     import time
 
     t0 = time.perf_counter()
-    if kind == "flange_climb":
-        from bogiesim.experiments.flange_contact import build_rig
+    for sc in _scenarios(kind, scenarios):
+        if kind == "flange_climb":
+            from bogiesim.experiments.flange_contact import build_rig
 
-        rig = build_rig()
-        rig.rhs(0.0, rig.nominal_state())
-    elif kind == "run":
-        from bogiesim.resources import find_data_file
-        from bogiesim.scenario import load_scenario
-        from bogiesim.simulation.model import build_model
+            rig = build_rig(sc)
+            rig.rhs(0.0, rig.nominal_state())
+        else:
+            from bogiesim.simulation.model import build_model
 
-        model = build_model(load_scenario(find_data_file("straight_disturbance.yaml", "scenarios")))
-        warm_up_model(model)
-    else:
-        raise ValueError(f"unknown kind of case {kind!r}")
+            warm_up_model(build_model(sc), sc.run.solver.method)
     return time.perf_counter() - t0
+
+
+def _scenarios(kind: str, texts: Sequence[str]) -> list:
+    """The validated scenarios of ``texts``, or the kind's shipped default; ValueError for an
+    unknown kind."""
+    from bogiesim.resources import find_data_file
+    from bogiesim.scenario import load_scenario, scenario_from_text
+
+    if kind not in DEFAULT_SCENARIO:
+        raise ValueError(f"unknown kind of case {kind!r}")
+    if not texts:
+        return [load_scenario(find_data_file(DEFAULT_SCENARIO[kind], "scenarios"))]
+    return [scenario_from_text(t) for t in texts]
+
+
+def kernel_key(scenario) -> tuple[str, ...]:
+    """What chooses the compiled versions of a scenario's kernels: its kind, its
+    normal-contact model (the tables' type, ``bogiesim._numba.choose_by_tables``) and, for a
+    run, its integrator's kernel (:func:`integrator_kernel`'s name; BS23 and DOPRI5 share
+    one, scipy's methods have none)."""
+    if scenario.type == "flange_climb":
+        return (scenario.type, scenario.contact.normal)
+    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC
+
+    method = scenario.run.solver.method
+    loop = "RKC" if method == RKC else "BS23/DOPRI5" if method in COMPILED_METHODS else "scipy"
+    return (scenario.type, scenario.contact.normal, loop)
+
+
+def kernel_variants(scenarios) -> tuple[str, ...]:
+    """The YAML texts of one scenario of each :func:`kernel_key` among ``scenarios`` (a
+    sweep's cases), in their order: what a warm-up needs to cover them all."""
+    seen: dict[tuple, str] = {}
+    for sc in scenarios:
+        seen.setdefault(kernel_key(sc), sc.to_yaml())
+    return tuple(seen.values())
+
+
+def integrator_kernel(method: str):
+    """The compiled block loop of the integrator ``method`` (``run.solver.method``): the
+    embedded pairs' (BS23, DOPRI5) or RKC's; None for scipy's methods, which step from
+    Python and call only the right-hand side."""
+    from bogiesim.simulation import _dopri5_kernel, _rkc_kernel
+    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC
+
+    if method == RKC:
+        return _rkc_kernel.advance
+    return _dopri5_kernel.advance if method in COMPILED_METHODS else None
 
 
 #: seconds a cold numba cache takes to compile what a command calls first (the notice's
@@ -83,10 +142,10 @@ def warm_up(kind: str) -> float:
 COLD_COMPILE_S = 35
 
 
-def warm_up_model(model) -> None:
-    """Compile (or load) the kernels a run of ``model`` calls: the right-hand side, the rigid
-    contact pose and the compiled integrator's block loop (a 0.1 ms run from the nominal
-    state; its result is discarded)."""
+def warm_up_model(model, method: str = "BS23") -> None:
+    """Compile (or load) the kernels a run of ``model`` with the integrator ``method`` calls:
+    the right-hand side, the rigid contact pose and the integrator's block loop (a 0.1 ms
+    run from the nominal state; its result is discarded)."""
     from bogiesim.contact._search_kernel import rigid_pose
     from bogiesim.simulation.simulate import simulate
 
@@ -94,29 +153,53 @@ def warm_up_model(model) -> None:
     model.evaluate(0.0, y)
     w, r, wr = model.wheel, model.rail, model.wr
     rigid_pose(w, r, wr[0], w, r, wr[1], 0.0, 0.0, 1e-10, 50)
-    simulate(model, y, 1e-4, output_interval=5e-5)
+    simulate(model, y, 1e-4, method=method, output_interval=5e-5)
 
 
-def kernels(kind: str) -> list:
-    """The numba dispatchers a kind of case calls first (for the compile notice)."""
-    if kind == "flange_climb":
-        from bogiesim.experiments import _rig_kernel
+def kernels(kind: str, scenarios: Sequence[str] = ()) -> list:
+    """The compiled versions a kind of case calls first, for each of ``scenarios`` (as
+    :func:`warm_up`'s), for the compile notice (``bogiesim._numba.compile_notice``)."""
+    out: list = []
+    for sc in _scenarios(kind, scenarios):
+        if kind == "flange_climb":
+            from bogiesim.experiments.flange_contact import build_rig
 
-        return [_rig_kernel.rig_rhs]
-    from bogiesim.simulation import _dopri5_kernel, _rhs_kernel
+            out += rig_kernels(build_rig(sc))
+        else:
+            from bogiesim.simulation.model import build_model
 
-    return [_rhs_kernel.rhs_kernel, _dopri5_kernel.advance]
+            out += run_kernels(build_model(sc), sc.run.solver.method)
+    return out
 
 
-def run_kernels(model) -> list:
-    """:func:`kernels` of a run of ``model``, the right-hand side with its arguments: it is
-    compiled once per normal-contact model (its tables' type), so a version for another
-    model in the cache is not this run's."""
-    from bogiesim.simulation import _dopri5_kernel, _rhs_kernel
+def run_kernels(model, method: str = "BS23") -> list:
+    """The compiled versions a run of ``model`` with the integrator ``method`` calls: the
+    right-hand side for its arguments' types (compiled once per normal-contact model: its
+    tables' type) and the integrator's block loop (:func:`integrator_kernel`; none for
+    scipy's methods) for the types of its last two arguments, the model's records and kernel
+    arguments (the others are the same for every run)."""
+    from bogiesim._numba import Version
+    from bogiesim.simulation import _rhs_kernel
 
     y = model.nominal_state()
     rhs_args = (0.0, y, y, *model.new_records(), *model.kernel_args())
-    return [(_rhs_kernel.rhs_kernel, rhs_args), _dopri5_kernel.advance]
+    out = [Version(_rhs_kernel.rhs_kernel, rhs_args)]
+    advance = integrator_kernel(method)
+    if advance is not None:
+        out.append(Version(advance, (model.new_records(), model.kernel_args()), trailing=True))
+    return out
+
+
+def rig_kernels(rig) -> list:
+    """The compiled version of the flange rig's right-hand side that ``rig`` calls (one per
+    normal-contact model)."""
+    from bogiesim._numba import Version
+    from bogiesim.experiments import _rig_kernel
+
+    y = np.zeros(_rig_kernel.NSTATE)  # its types only: rig.nominal_state() would compile
+    args = (0.0, y, np.empty_like(y), rig.par, rig.wheel, rig.rail, rig.wr, rig.htable,
+            rig.ktable, rig.creep_p, rig.buf, rig.out)  # fmt: skip
+    return [Version(_rig_kernel.rig_rhs, args)]
 
 
 def peak_memory() -> int:
