@@ -20,12 +20,15 @@ irregularities:
   seed: 1
   wavelength_min_m: 3
   wavelength_max_m: 70
+  # the natural cubic spline through the realisation's 5 cm samples, not the linear default:
+  # the linear interpolant's slope jumps at every sample (V dz/ds enters the contact
+  # velocities), the steps were limited by that roughness and the default BS23 took 1.24
+  # times DOPRI5's calls; with the spline BS23 takes 43 760 calls against DOPRI5's 53 138
+  # (linear: 191 405 and 153 938), and the spectrum in the band is the same to 3.4e-7
+  # (docs/dynamics.md, "Track irregularities from a spectrum")
+  interpolation: cubic
 
 run:
   speed_kmh: 100
   start_distance_m: 15         # the trailing wheelset 4 m into the track
   distance_m: 220              # the leading wheelset stops 4 m before its end
-  # DOPRI5, not the default BS23: on irregular track the step is limited by the roughness of
-  # the linearly interpolated irregularities, not by stability, and BS23 took 1.24 times
-  # DOPRI5's right-hand-side calls here (docs/dynamics.md, "Why the steps are what they are")
-  solver: {method: DOPRI5}

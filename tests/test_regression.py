@@ -71,10 +71,15 @@ def test_shipped_scenario_reproduces_its_reference(reference, tmp_path):
     # other steps, whose differences the integrator tolerance below does not cover (measured:
     # the frame's lateral displacement on straight_disturbance 0.23 um = 18.8 times the
     # allowed 12 nm; docs/dynamics.md), so the references keep their integrator
+    # The references' irregularities were interpolated linearly (the only interpolation of
+    # their trees); vehicle_straight_irregular takes the cubic spline since (issue 12: it
+    # moves Y/Q by up to 0.0056 and the friction power by up to 1.9 % of its peak there,
+    # docs/dynamics.md), so the references keep the linear one
     solver = dataclasses.replace(scenario.run.solver, method="DOPRI5", step_control="standard")
     scenario = dataclasses.replace(
         scenario,
         contact=dataclasses.replace(scenario.contact, normal="hertz"),
+        irregularities=dataclasses.replace(scenario.irregularities, interpolation="linear"),
         run=dataclasses.replace(scenario.run, solver=solver),
     )
     result = run_scenario(scenario, tmp_path / "run.h5")

@@ -388,6 +388,12 @@ class IrregularitySettings:
         doc="longest wavelength of the spectrum's realisation (3-70 m: EN 13848-1 D1 and D2)",
     )  # fmt: skip
     scale: float = param(1.0, unit="-", min=0.0, max=10.0, doc="factor on both irregularities")
+    interpolation: str = param(
+        "linear",
+        choices=("linear", "cubic"),
+        doc="between the samples (files or the realisation's 5 cm grid): linear, or cubic, the "
+        "natural cubic spline through the same samples (C²: no slope jumps; docs/dynamics.md)",
+    )
 
     def _check(self, fail) -> None:
         if self.spectrum is not None and (self.lateral or self.vertical):

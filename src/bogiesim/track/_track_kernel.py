@@ -4,7 +4,11 @@ The table is :class:`bogiesim.track.TrackTable` (a NamedTuple, usable as a numba
 ``s0`` [m] the first grid distance, ``ds`` [m] the spacing, and the arrays ``curvature``
 [1/m], ``cant_angle`` [rad], ``lat_irr`` [m], ``vert_irr`` [m] sampled at ``s0 + i*ds``, and
 the heading ``heading`` [rad] and lateral offset ``offset`` [m] of the centreline there (the
-first and second integrals of the curvature, :func:`heading_at`).
+first and second integrals of the curvature, :func:`heading_at`); ``lat_slope`` and
+``vert_slope`` [-], the irregularities' slopes at the grid points, and ``irr_cubic`` (1.0:
+the irregularities are the cubic Hermite interpolant of the values and slopes, C¹; with the
+slopes of a cubic spline through the values the spline itself, C²; 0.0: linear). A value,
+not a type: either interpolation runs in the same compiled kernel.
 Signs are those of :mod:`bogiesim.track` (curvature > 0 to the right, cant angle > 0 with
 the left rail higher, lateral irregularity toward +y, vertical toward +z = down).
 """
@@ -18,16 +22,18 @@ from bogiesim._numba import jit
 
 @jit
 def track_at(table, s):
-    """Track geometry at distance ``s`` [m], linearly interpolated in ``table``.
+    """Track geometry at distance ``s`` [m], interpolated in ``table``: curvature and cant
+    linearly, the irregularities linearly or (``table.irr_cubic``) by the cubic Hermite
+    interpolant of the grid values and slopes (:func:`hermite`).
 
     Returns
     -------
     tuple of 8 floats
         ``(kappa, dkappa_ds, phi, dphi_ds, lat, dlat_ds, vert, dvert_ds)``: curvature
         [1/m] and its derivative [1/m^2], cant angle [rad] and its derivative [rad/m],
-        lateral and vertical irregularity [m] and their derivatives [-]. The derivatives are
-        the slopes of the grid interval that holds ``s``. Beyond the ends of the table the
-        end values are held and the derivatives are zero.
+        lateral and vertical irregularity [m] and their derivatives [-]. Linear: the
+        derivatives are the slopes of the grid interval that holds ``s``. Beyond the ends of
+        the table the end values are held and the derivatives are zero.
     """
     n = table.curvature.shape[0]
     x = (s - table.s0) / table.ds
@@ -44,16 +50,37 @@ def track_at(table, s):
     p0, p1 = table.cant_angle[i], table.cant_angle[i + 1]
     l0, l1 = table.lat_irr[i], table.lat_irr[i + 1]
     v0, v1 = table.vert_irr[i], table.vert_irr[i + 1]
+    if table.irr_cubic != 0.0:
+        lat, dlat = hermite(l0, l1, table.lat_slope[i], table.lat_slope[i + 1], w, table.ds)
+        vert, dvert = hermite(v0, v1, table.vert_slope[i], table.vert_slope[i + 1], w, table.ds)
+    else:
+        lat, dlat = l0 + w * (l1 - l0), (l1 - l0) * inv
+        vert, dvert = v0 + w * (v1 - v0), (v1 - v0) * inv
     return (
         k0 + w * (k1 - k0),
         (k1 - k0) * inv,
         p0 + w * (p1 - p0),
         (p1 - p0) * inv,
-        l0 + w * (l1 - l0),
-        (l1 - l0) * inv,
-        v0 + w * (v1 - v0),
-        (v1 - v0) * inv,
+        lat,
+        dlat,
+        vert,
+        dvert,
     )
+
+
+@jit
+def hermite(y0, y1, m0, m1, w, h):
+    """Value and derivative d/ds of the cubic Hermite interpolant on a cell of length ``h``
+    [m] with end values ``y0``, ``y1`` and end slopes ``m0``, ``m1`` (d/ds), at the fraction
+    ``w`` in [0, 1] of the cell: y = h00 y0 + h10 h m0 + h01 y1 + h11 h m1 with the Hermite
+    basis h00 = 2w³ - 3w² + 1, h10 = w³ - 2w² + w, h01 = -2w³ + 3w², h11 = w³ - w²."""
+    w2 = w * w
+    w3 = w2 * w
+    value = ((2.0 * w3 - 3.0 * w2 + 1.0) * y0 + (w3 - 2.0 * w2 + w) * h * m0
+             + (3.0 * w2 - 2.0 * w3) * y1 + (w3 - w2) * h * m1)  # fmt: skip
+    slope = ((6.0 * w2 - 6.0 * w) * (y0 - y1) / h + (3.0 * w2 - 4.0 * w + 1.0) * m0
+             + (3.0 * w2 - 2.0 * w) * m1)  # fmt: skip
+    return value, slope
 
 
 @jit

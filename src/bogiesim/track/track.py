@@ -16,12 +16,19 @@ Signs (track frame of ``docs/architecture.md``: x forward, y right, z down):
 - the lateral irregularity is a displacement of the track centreline toward +y, the vertical
   one toward +z (down), both [m].
 
+The irregularities are interpolated between their samples (:data:`INTERPOLATIONS`):
+``linear`` (the default) or ``cubic``, the natural cubic spline through the same samples
+(de Boor, "A Practical Guide to Splines", Springer 1978, ch. IV): C², so that the slope,
+which enters the contact velocities as V dz/ds, has no jumps at the samples
+(docs/dynamics.md, "Track irregularities from a spectrum").
+
 Beyond the ends of the track the end state is held (and its derivatives are zero).
 """
 
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -38,6 +45,8 @@ RAIL_CENTRE_DISTANCE = 1.5
 G_STANDARD = 9.80665
 #: a spectrum's realisation extends this far beyond both ends of the track [m]
 SPECTRUM_MARGIN = 50.0
+#: interpolations of the irregularities between their samples (``irregularities.interpolation``)
+INTERPOLATIONS = ("linear", "cubic")
 
 
 class TrackTable(NamedTuple):
@@ -52,6 +61,9 @@ class TrackTable(NamedTuple):
     vert_irr: np.ndarray
     heading: np.ndarray  # [rad] ∫κ ds from s0 (exact for κ linear between grid points)
     offset: np.ndarray  # [m] ∫θ ds from s0, the centreline's lateral offset (small angles)
+    lat_slope: np.ndarray  # [-] d(lat_irr)/ds at the grid points (read if irr_cubic)
+    vert_slope: np.ndarray  # [-] d(vert_irr)/ds at the grid points (read if irr_cubic)
+    irr_cubic: float  # 1.0: irregularities cubic Hermite on values and slopes; 0.0: linear
 
 
 def centreline_integrals(curvature: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
@@ -133,8 +145,16 @@ class Track:
         lateral: tuple[np.ndarray, np.ndarray] | None = None,
         vertical: tuple[np.ndarray, np.ndarray] | None = None,
         irregularity_scale: float = 1.0,
+        irregularity_interpolation: str = "linear",
         rail_centre_distance: float = RAIL_CENTRE_DISTANCE,
     ):
+        if irregularity_interpolation not in INTERPOLATIONS:
+            raise ValueError(
+                f"irregularity interpolation {irregularity_interpolation!r} unknown; valid: "
+                f"{', '.join(INTERPOLATIONS)}"
+            )
+        self.irregularity_interpolation = irregularity_interpolation
+        self._splines: dict[str, object] = {}
         self._starts = np.asarray(starts, dtype=float)
         self._lengths = np.asarray(lengths, dtype=float)
         self._kappa = np.asarray(kappa, dtype=float)  # (n, 2): start and end of each section
@@ -155,10 +175,12 @@ class Track:
         lateral: tuple[np.ndarray, np.ndarray] | None = None,
         vertical: tuple[np.ndarray, np.ndarray] | None = None,
         irregularity_scale: float = 1.0,
+        irregularity_interpolation: str = "linear",
         rail_centre_distance: float = RAIL_CENTRE_DISTANCE,
     ) -> Track:
         """Track from scenario sections; ``lateral``/``vertical`` are (distance [m],
-        value [m]) arrays as returned by :func:`read_irregularity`."""
+        value [m]) arrays as returned by :func:`read_irregularity`, interpolated by
+        ``irregularity_interpolation`` (:data:`INTERPOLATIONS`)."""
         if not sections:
             raise ValueError("sections: a track needs at least one section")
         n = len(sections)
@@ -191,6 +213,7 @@ class Track:
             lateral=lateral,
             vertical=vertical,
             irregularity_scale=irregularity_scale,
+            irregularity_interpolation=irregularity_interpolation,
             rail_centre_distance=rail_centre_distance,
         )
 
@@ -210,8 +233,9 @@ class Track:
             )  # fmt: skip
             lateral, vertical = drawn["lateral"], drawn["vertical"]
         return cls.from_sections(
-            scenario.track, lateral=lateral, vertical=vertical, irregularity_scale=irr.scale
-        )
+            scenario.track, lateral=lateral, vertical=vertical, irregularity_scale=irr.scale,
+            irregularity_interpolation=irr.interpolation,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -281,23 +305,61 @@ class Track:
         ``direction`` lateral | vertical, or None."""
         return self._lateral if direction == "lateral" else self._vertical
 
-    def lateral_irregularity(self, s) -> np.ndarray:
+    def lateral_irregularity(self, s, derivative: int = 0) -> np.ndarray:
         """Lateral displacement of the track centreline toward +y [m] (0 without a file and
-        outside the file's distance range)."""
-        return self._irregularity(self._lateral, s)
+        outside the file's distance range), or its ``derivative``-th derivative d/ds (1:
+        the slope [-]; linear: that of the sample interval holding s)."""
+        return self._irregularity("lateral", s, derivative)
 
-    def vertical_irregularity(self, s) -> np.ndarray:
-        """Vertical displacement of the track toward +z (down) [m]."""
-        return self._irregularity(self._vertical, s)
+    def vertical_irregularity(self, s, derivative: int = 0) -> np.ndarray:
+        """Vertical displacement of the track toward +z (down) [m], or its derivative
+        (as :meth:`lateral_irregularity`)."""
+        return self._irregularity("vertical", s, derivative)
 
-    def _irregularity(self, data, s) -> np.ndarray:
+    def _irregularity(self, direction: str, s, derivative: int = 0) -> np.ndarray:
         s = np.asarray(s, dtype=float)
+        data = self.irregularity_data(direction)
         if data is None:
             return np.zeros_like(s)
-        return self._irr_scale * np.interp(s, data[0], data[1], left=0.0, right=0.0)
+        inside = (s >= data[0][0]) & (s <= data[0][-1])
+        if self.irregularity_interpolation == "cubic":
+            value = self._spline(direction, data)(s, derivative)
+        elif derivative == 0:
+            value = np.interp(s, data[0], data[1])
+        else:  # the slope of the interval holding s (the last one at its right end)
+            i = np.clip(np.searchsorted(data[0], s, side="right") - 1, 0, data[0].size - 2)
+            value = np.diff(data[1])[i] / np.diff(data[0])[i] if derivative == 1 else 0.0 * s
+        return self._irr_scale * np.where(inside, value, 0.0)
+
+    def _spline(self, direction: str, data):
+        """The natural cubic spline through the samples of ``direction`` (built once)."""
+        if direction not in self._splines:
+            from scipy.interpolate import CubicSpline
+
+            self._splines[direction] = CubicSpline(data[0], data[1], bc_type="natural")
+        return self._splines[direction]
+
+    def _sample_grid_start(self, start: float, ds: float) -> float:
+        """The irregularity samples' grid point at or before ``start`` [m] if the samples
+        (the lateral ones, else the vertical) are uniform with spacing ``ds``; else
+        ``start``."""
+        for data in (self._lateral, self._vertical):
+            if data is not None and data[0].size > 1:
+                if np.allclose(np.diff(data[0]), ds, rtol=1e-9, atol=0.0):
+                    first = float(data[0][0])
+                    return first + ds * math.floor((start - first) / ds + 1e-9)
+                return start
+        return start
 
     def table(self, ds: float = 0.05, margin: float = 50.0) -> TrackTable:
         """Sample the track on a uniform grid for the numba kernel.
+
+        The irregularities are sampled with their slopes. With ``cubic`` the grid starts at
+        the samples' grid point at or before ``-margin`` when the samples are uniform with
+        spacing ``ds`` (a spectrum's realisation), so that the kernel's cubic Hermite
+        interpolant on values and slopes is the spline itself (C²); on samples of another
+        spacing it is a C¹ interpolant of the spline (error O(ds⁴)). With ``linear`` the
+        grid starts at ``-margin``.
 
         Parameters
         ----------
@@ -313,12 +375,15 @@ class Track:
             raise ValueError(f"ds must be > 0, got {ds!r}")
         if not margin >= 0:
             raise ValueError(f"margin must be >= 0, got {margin!r}")
-        n = int(np.ceil((self.length + 2 * margin) / ds)) + 1
-        s = -margin + ds * np.arange(n)
+        start = -margin
+        if self.irregularity_interpolation == "cubic":
+            start = self._sample_grid_start(start, ds)
+        n = int(np.ceil((self.length + margin - start) / ds)) + 1
+        s = start + ds * np.arange(n)
         kappa = np.ascontiguousarray(self.curvature(s))
         heading, offset = centreline_integrals(kappa, ds)
         return TrackTable(
-            float(-margin),
+            float(start),
             float(ds),
             kappa,
             np.ascontiguousarray(self.cant_angle(s)),
@@ -326,4 +391,7 @@ class Track:
             np.ascontiguousarray(self.vertical_irregularity(s)),
             heading,
             offset,
+            np.ascontiguousarray(self.lateral_irregularity(s, derivative=1)),
+            np.ascontiguousarray(self.vertical_irregularity(s, derivative=1)),
+            1.0 if self.irregularity_interpolation == "cubic" else 0.0,
         )
