@@ -34,8 +34,14 @@ from bogiesim.analysis.stability import StateInfo, state_steps
 from bogiesim.scenario import load_scenario
 from bogiesim.simulation._rhs_kernel import C_N as FN
 from bogiesim.simulation._rkc_kernel import DAMPING, STAGE_RULE
-from bogiesim.simulation.model import build_model, initial_state
-from bogiesim.simulation.simulate import end_time, initial_step
+from bogiesim.simulation.model import Evaluation, build_model, initial_state
+from bogiesim.simulation.simulate import (
+    SampleRecorder,
+    end_time,
+    flange_angle_max,
+    initial_step,
+    simulate,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 A, B, C, E = (integrate.RK45.A, integrate.RK45.B, integrate.RK45.C, integrate.RK45.E)
@@ -107,6 +113,158 @@ def replay(model, y0, t_end, rtol, atol, scale_fn=None, pi=False):
             rejected = True
         t, y, f = t + h, y_new, f_new
     return attempts, nfev, y
+
+
+# ---- ROS34PW2, a Rosenbrock-W method (the --rosw prototype) ------------------------------
+#: J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial differential
+#: algebraic equations of index 1", BIT 45 (2005) 761-787: ROS34PW2, 4 stages, order 3 with
+#: any approximation of the Jacobian (a W-method), embedded order 2, stiffly accurate,
+#: L-stable. alpha_ij (the stages' arguments), gamma_ij (the Jacobian's coupling), b, b-hat.
+ROSW_GAMMA = 4.3586652150845900e-01
+ROSW_ALPHA = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [8.7173304301691801e-01, 0.0, 0.0, 0.0],
+    [8.4457060015369423e-01, -1.1299064236484185e-01, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+])  # fmt: skip
+ROSW_COUPLING = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [-8.7173304301691801e-01, 0.0, 0.0, 0.0],
+    [-9.0338057013044082e-01, 5.4180672388095326e-02, 0.0, 0.0],
+    [2.4212380706095346e-01, -1.2232505839045147e00, 5.4526025533510214e-01, 0.0],
+])  # fmt: skip
+ROSW_B = np.array([2.4212380706095346e-01, -1.2232505839045147e00, 1.5452602553351020e00,
+                   4.3586652150845900e-01])  # fmt: skip
+ROSW_BHAT = np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 0.5,
+                      2.1793326075422950e-01])  # fmt: skip
+
+
+def forward_jacobian(fun, t, y, f, steps):
+    """df/dy by forward differences (one call per column; ``f = fun(t, y)`` given)."""
+    jac = np.empty((y.size, y.size))
+    for j in range(y.size):
+        yp = y.copy()
+        yp[j] += steps[j]
+        jac[:, j] = (fun(t, yp) - f) / steps[j]
+    return jac
+
+
+def rosw_step(fun, t, y, f, h, jac):
+    """One ROS34PW2 step: (I - h gamma J) k_i = h f(t + a_i h, y + sum a_ij k_j)
+    + h J sum g_ij k_j; the t-derivative is left out (a W-method keeps its order with any
+    J, here that of the system with t as a state). Returns y_new, the error vector and the
+    stage calls made (3: stage 1 is f)."""
+    from scipy.linalg import lu_factor, lu_solve
+
+    lu = lu_factor(np.eye(y.size) - h * ROSW_GAMMA * jac)
+    k = np.zeros((4, y.size))
+    a_t = ROSW_ALPHA.sum(axis=1)
+    for i in range(4):
+        fi = f if i == 0 else fun(t + a_t[i] * h, y + ROSW_ALPHA[i, :i] @ k[:i])
+        k[i] = lu_solve(lu, h * fi + h * (jac @ (ROSW_COUPLING[i, :i] @ k[:i])))
+    return y + ROSW_B @ k, (ROSW_B - ROSW_BHAT) @ k, 3
+
+
+def rosw_replay(model, y0, t_end, rtol, atol, refresh=20, samples=None, flange=True, reject_age=1):
+    """Every attempted ROS34PW2 step with the compiled methods' RMS norm and PI control
+    (k = 3: the embedded order is 2); the forward-difference Jacobian (``state_steps``)
+    refreshed after every ``refresh`` accepted steps and at a rejection if it is at least
+    ``reject_age`` accepted steps old.
+    ``samples``: output times, returned as states on the cubic Hermite interpolant.
+    Returns attempts, counts {rhs, jac, lu}, the samples."""
+    fun = model.rhs
+    steps = state_steps(StateInfo(tuple(model.layout.names())))
+    t, y = 0.0, y0.copy()
+    f = fun(t, y)
+    h_abs = initial_step(fun, t, y, f, t_end, np.inf, 2, rtol, atol)
+    jac = forward_jacobian(fun, t, y, f, steps)
+    count = {"rhs": 2 + y.size, "jac": 1, "lu": 0}
+    age, err_old, attempts, out, i_s = 0, 1e-4, [], [], 0
+    samples = np.asarray([] if samples is None else samples)
+    while t < t_end:
+        rejected = False
+        while True:
+            h = min(t + h_abs, t_end) - t
+            y_new, evec, calls = rosw_step(fun, t, y, f, h, jac)
+            count["rhs"] += calls
+            count["lu"] += 1
+            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+            e2 = (evec / scale) ** 2
+            err = float(np.sqrt(e2.mean()))
+            ok = err < 1.0
+            fl = (
+                ok
+                and flange
+                and bool(np.any(model.evaluate(t + h, y_new).contacts[:, :, 1, FN] > 0))
+            )
+            attempts.append(Attempt(t, h, err, ok, e2 / max(e2.sum(), 1e-300), fl))
+            if ok:
+                factor = 0.9 * err ** (-0.7 / 3) * err_old ** (0.4 / 3) if err > 0 else 10.0
+                factor = min(10.0, max(0.2, factor))
+                if rejected:
+                    factor = min(1.0, factor)
+                err_old = max(err, 1e-4)
+                h_abs = h * factor
+                break
+            h_abs = h * max(0.2, 0.9 * err ** (-1 / 3))
+            rejected = True
+            if age >= reject_age:
+                jac = forward_jacobian(fun, t, y, f, steps)
+                count["rhs"] += y.size
+                count["jac"] += 1
+                age = 0
+        f_new = fun(t + h, y_new)
+        count["rhs"] += 1
+        while i_s < samples.size and samples[i_s] <= t + h:
+            x = (samples[i_s] - t) / h  # cubic Hermite on (y, f, y_new, f_new)
+            h00, h10 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x
+            h01, h11 = -2 * x**3 + 3 * x**2, x**3 - x**2
+            out.append(h00 * y + h10 * h * f + h01 * y_new + h11 * h * f_new)
+            i_s += 1
+        t, y, f = t + h, y_new, f_new
+        age += 1
+        if age >= refresh:
+            jac = forward_jacobian(fun, t, y, f, steps)
+            count["rhs"] += y.size
+            count["jac"] += 1
+            age = 0
+    return attempts, count, np.array(out)
+
+
+def gate_channels(model, times, states):
+    """Y/Q, angle of attack, friction power and running resistance of the samples (the
+    recorder's channels of model.evaluate at each state)."""
+    evs = [model.evaluate(t, y) for t, y in zip(times, states, strict=True)]
+    block = Evaluation(*(np.stack([np.asarray(e[i], dtype=float) for e in evs])
+                         for i in range(len(evs[0]))))  # fmt: skip
+    rec = SampleRecorder(model, flange_angle_max(model))
+    rows = rec.rows(block)
+    pick = {"Y_Q": "/Y_Q", "angle_of_attack": "/angle_of_attack",
+            "friction_power": "criteria/friction_power",
+            "running_resistance": "criteria/running_resistance"}  # fmt: skip
+    return {q: rows[:, [i for i, n in enumerate(rec.names) if n.endswith(end)]]
+            for q, end in pick.items()}  # fmt: skip
+
+
+def gate_against_rk45(model, y0, t_end, times, states, dt):
+    """issue 12's gate: max |dY/Q|, angle of attack [rad], friction power and running
+    resistance [fraction of their peak] of the samples against scipy RK45's at rtol 1e-4."""
+    ref_t, ref_y = [], []
+
+    def keep(ev):
+        ref_t.append(ev.t)
+        ref_y.append(ev.y)
+
+    simulate(model, y0, t_end, method="RK45", output_interval=dt, on_sample=keep)
+    ref_t, ref_y = np.array(ref_t), np.array(ref_y)
+    j = np.clip(np.searchsorted(ref_t, times), 0, ref_t.size - 1)
+    mine = np.abs(ref_t[j] - times) < 1e-9  # the output times both runs have
+    a = gate_channels(model, times[mine], states[mine])
+    b = gate_channels(model, ref_t[j[mine]], ref_y[j[mine]])
+    out = {q: float(np.max(np.abs(a[q] - b[q]))) for q in a}
+    for q in ("friction_power", "running_resistance"):
+        out[q] /= float(np.max(np.abs(b[q])))
+    return out
 
 
 def section(model, t) -> str:
@@ -238,6 +396,15 @@ def main():
     ap.add_argument("--jacobian", action="store_true")
     ap.add_argument("--pi", action="store_true", help="the PI step control")
     ap.add_argument("--rkc", action="store_true", help="RKC's stable step at the probes")
+    ap.add_argument("--rosw", action="store_true", help="replay ROS34PW2 instead")
+    ap.add_argument("--refresh", type=int, default=20, help="ROS34PW2: Jacobian every K steps")
+    ap.add_argument(
+        "--reject-age",
+        type=int,
+        default=1,
+        help="ROS34PW2: a rejection refreshes a Jacobian this many steps old",
+    )
+    ap.add_argument("--gate", action="store_true", help="ROS34PW2: issue 12's gate vs RK45")
     ap.add_argument(
         "--rate-atol",
         type=float,
@@ -265,6 +432,20 @@ def main():
         def scale_fn(y, y_new):
             return atols + np.maximum(np.abs(y), np.abs(y_new)) * rtol
 
+    if args.rosw:
+        dt = sc.run.output_interval
+        samples = np.arange(1, int(t_end / dt + 1e-9) + 1) * dt
+        attempts, count, states = rosw_replay(model, y0, t_end, rtol, atol, args.refresh,
+                                              samples, reject_age=args.reject_age)  # fmt: skip
+        print(f"ROS34PW2, Jacobian refreshed every {args.refresh} steps and at rejections: "
+              f"rhs calls {count['rhs']} (Jacobians {count['jac']}: "
+              f"{count['jac'] * y0.size} calls), LUs {count['lu']}; "
+              f"replay wall {time.perf_counter() - w0:.1f} s")  # fmt: skip
+        report(model, attempts, count["rhs"], names)
+        if args.gate:
+            gate = gate_against_rk45(model, y0, t_end, samples[: len(states)], states, dt)
+            print("against RK45: " + ", ".join(f"{q} {v:.2e}" for q, v in gate.items()))
+        return
     attempts, nfev, _ = replay(model, y0, t_end, rtol, atol, scale_fn, args.pi)
     print(f"PI control {args.pi}, rate atol {args.rate_atol}")
     print(f"{Path(args.scenario).name}, normal {sc.contact.normal}, {t_end:.3f} s, "

@@ -453,20 +453,35 @@ class InitialConditions:
 
 #: the compiled integrators with the PI step control (bogiesim.simulation.simulate.COMPILED_METHODS)
 COMPILED_SOLVERS = ("BS23", "DOPRI5")
+#: every method that takes the PI control: those and the Rosenbrock-W ROS34PW2
+#: (bogiesim.simulation.simulate.PI_METHODS)
+PI_SOLVERS = (*COMPILED_SOLVERS, "ROS34PW2")
 
 
 @dataclass(frozen=True)
 class SolverSettings:
-    """Integrator settings: a compiled method (BS23, DOPRI5, RKC) or a
+    """Integrator settings: a compiled method (BS23, DOPRI5, RKC, ROS34PW2) or a
     scipy.integrate.solve_ivp method."""
 
     method: str = param(
         "BS23",
-        choices=("BS23", "DOPRI5", "RKC", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
+        choices=(
+            "BS23",
+            "DOPRI5",
+            "RKC",
+            "ROS34PW2",
+            "RK45",
+            "RK23",
+            "DOP853",
+            "Radau",
+            "BDF",
+            "LSODA",
+        ),
         doc="BS23: compiled Bogacki-Shampine 3(2), scipy RK23's method without Python per "
         "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's; RKC: compiled "
         "Runge-Kutta-Chebyshev (Sommeijer, Shampine & Verwer 1997), stages grown with the "
-        "stiffness (all three held to RK45 by a test); the others scipy's solve_ivp "
+        "stiffness; ROS34PW2: compiled Rosenbrock-W method of order 3 (Rang & Angermann "
+        "2005), linearly implicit (all four held to RK45 by a test); the others scipy's solve_ivp "
         "(docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")
@@ -479,17 +494,17 @@ class SolverSettings:
         choices=("standard", "pi"),
         doc="step-size control: standard (scipy's), pi (Gustafsson's PI control, the compiled "
         "methods only: fewer rejected steps where stability limits the step); null: pi for "
-        "BS23, standard for DOPRI5 (RK45's steps) and scipy's",
+        "BS23 and ROS34PW2, standard for DOPRI5 (RK45's steps) and scipy's",
     )
 
     def _check(self, fail) -> None:
-        if self.step_control == "pi" and self.method not in COMPILED_SOLVERS:
+        if self.step_control == "pi" and self.method not in PI_SOLVERS:
             rkc = self.method == "RKC"
             whose = "RKC, with its own control (rkc.f's)," if rkc else f"scipy's {self.method}"
             fail(
                 "step_control",
                 f"{self.step_control!r} is for the compiled methods "
-                f"({', '.join(COMPILED_SOLVERS)}); {whose} takes standard",
+                f"({', '.join(PI_SOLVERS)}); {whose} takes standard",
             )
 
 

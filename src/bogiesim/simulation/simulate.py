@@ -40,11 +40,13 @@ import numpy as np
 from scipy import integrate, optimize
 
 from bogiesim import __version__
+from bogiesim.analysis.stability import StateInfo, state_steps
 from bogiesim.contact.fields import WR_SSPLIT
 from bogiesim.profiles import flange_face_angle
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rhs_kernel as K
 from bogiesim.simulation import _rkc_kernel as R
+from bogiesim.simulation import _rosw_kernel as W
 from bogiesim.simulation import criteria
 from bogiesim.simulation.budget import Budget, BudgetExceeded, BudgetMeter, RecentStates
 from bogiesim.simulation.model import Evaluation, Model, build_model, initial_state
@@ -544,8 +546,22 @@ COMPILED_METHODS: dict[str, type[integrate.OdeSolver]] = {
 #: the compiled Runge-Kutta-Chebyshev method (:mod:`._rkc_kernel`), with its own step
 #: control (rkc.f's: ``standard``)
 RKC = "RKC"
+#: the compiled Rosenbrock-W method ROS34PW2 (:mod:`._rosw_kernel`; Rang & Angermann 2005):
+#: linearly implicit, its steps limited by accuracy, not by the contact's stiff modes
+ROSW = "ROS34PW2"
 #: every compiled method's name
-COMPILED_NAMES = (*COMPILED_METHODS, RKC)
+COMPILED_NAMES = (*COMPILED_METHODS, RKC, ROSW)
+#: the methods that take either step control, ``standard`` or ``pi``
+PI_METHODS = (*COMPILED_METHODS, ROSW)
+#: ROS34PW2's Jacobian: refreshed after this many accepted steps, and at a rejection only
+#: if at least ROSW_REJECT_AGE steps old. A W-method keeps its order with a stale J; what a
+#: fresher one buys is fewer rejections and longer steps where the contact changes.
+#: Measured on curve_R250 (the numpy replay of tools/step_diagnosis.py --rosw, rhs calls
+#: with the Jacobians' 40 each): every 5 / 10 / 20 / 50 / 100 steps and at every rejection
+#: 29 414 / 20 969 / 16 514 / 14 463 / 15 156; every 50 and never at a rejection 12 552,
+#: at rejections of a J 5 or 20 steps old 13 428 and 12 592; never refreshed 21 304
+ROSW_REFRESH = 50
+ROSW_REJECT_AGE = 20
 #: stages per RKC step at most: a real stability interval of ~0.65 * 50^2 = 1600 h, i.e.
 #: steps up to ~0.4 s at the vehicle's |lambda| ~ 3600 1/s, far beyond what accuracy allows
 RKC_MAX_STAGES = 50
@@ -561,9 +577,9 @@ RKC_CONTROL = {"max_factor": 1.2, "reject_min": 0.2, "hold_after_reject": 1.0}
 STEP_CONTROLS = ("standard", "pi")
 
 
-#: the method whose step control is PI unless said otherwise (DOPRI5 keeps scipy's, so that
-#: it still means RK45's steps)
-PI_BY_DEFAULT = "BS23"
+#: the methods whose step control is PI unless said otherwise (DOPRI5 keeps scipy's, so
+#: that it still means RK45's steps)
+PI_BY_DEFAULT = ("BS23", ROSW)
 
 
 def step_control_of(method: str, step_control: str | None) -> str:
@@ -571,12 +587,12 @@ def step_control_of(method: str, step_control: str | None) -> str:
     for BS23, ``standard`` for DOPRI5 and scipy's); ValueError for an unknown one or ``pi``
     with a scipy method or RKC (whose own control, rkc.f's, is ``standard``)."""
     if step_control is None:
-        return "pi" if method == PI_BY_DEFAULT else "standard"
+        return "pi" if method in PI_BY_DEFAULT else "standard"
     if step_control not in STEP_CONTROLS:
         valid = ", ".join(STEP_CONTROLS)
         raise ValueError(f"step control {step_control!r} unknown; valid: {valid}")
-    if step_control == "pi" and method not in COMPILED_METHODS:
-        compiled = ", ".join(COMPILED_METHODS)
+    if step_control == "pi" and method not in PI_METHODS:
+        compiled = ", ".join(PI_METHODS)
         whose = "RKC, with its own control (rkc.f's)," if method == RKC else f"scipy's {method}"
         raise ValueError(
             f"step control 'pi' is the compiled methods' ({compiled}); {whose} takes standard"
@@ -771,6 +787,43 @@ class _RKCLoop(_CompiledLoop):
         }
 
 
+class _ROSWLoop(_CompiledLoop):
+    """The compiled Rosenbrock-W method (``ROS34PW2``: :mod:`._rosw_kernel`) in blocks."""
+
+    def _kernel(self, max_step: float):
+        model, n = self.model, self.y0.size
+        ctl = np.zeros(W.NCTL_ROSW)
+        ctl[W.CTL_PI] = 1.0 if self.step_control == "pi" else 0.0
+        ctl[W.CTL_REFRESH] = ROSW_REFRESH
+        ctl[W.CTL_REJECT_AGE] = ROSW_REJECT_AGE
+        y = self.y0.copy()
+        f = model.rhs(0.0, y)
+        h0 = initial_step(model.rhs, 0.0, y, f, self.t_end, max_step, W.ERROR_ORDER,
+                          self.rtol, self.atol)  # fmt: skip
+        st = np.zeros(W.NST_ROSW)
+        st[D.ST_H_ABS] = h0
+        st[D.ST_I_SAMPLE] = 1.0  # t = 0 is sampled already
+        st[D.ST_ERR_OLD] = D.PI_ERR_MIN
+        st[W.ST_NEW_JAC] = 1.0
+        jac_steps = state_steps(StateInfo(tuple(model.layout.names())))
+        y_old, q, work = np.empty(n), np.empty((n, 3)), np.empty((5, n))
+        jac, lu, piv = np.empty((n, n)), np.empty((n, n)), np.empty(n, dtype=np.int64)
+        u, tab = np.empty((W.B.size, n)), W.transformed_tableau()
+
+        def advance(*common):
+            return W.advance(st, y, f, y_old, q, jac, lu, piv, u, work, jac_steps, tab, ctl,
+                             *common)  # fmt: skip
+
+        return st, y, y_old, q, advance
+
+    def _finish(self, st: np.ndarray) -> None:
+        self.njev, self.nlu = int(st[W.ST_N_JAC]), int(st[W.ST_N_LU])
+        self.extra_stats = {
+            "rosw_jacobian_calls": int(st[W.ST_JAC_CALLS]),
+            "rosw_rejected": int(st[W.ST_N_REJECTED]),
+        }
+
+
 def rkc_control() -> np.ndarray:
     """RKC's control array ``ctl`` (:mod:`._rkc_kernel`'s ``CTL_*``): :data:`RKC_MAX_STAGES`
     and :data:`RKC_CONTROL`."""
@@ -890,7 +943,9 @@ def simulate(
     recent = RecentStates(spacing=output_interval)
     nfev0 = model.nfev
     wall0 = time.perf_counter()
-    loop = {RKC: _RKCLoop}.get(method, _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop)
+    loop = {RKC: _RKCLoop, ROSW: _ROSWLoop}.get(
+        method, _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop
+    )
     run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
                lateral_stop, on_sample, on_block, progress, meter, recent, wall0)  # fmt: skip
     run.step_control = step_control
