@@ -6,9 +6,11 @@
 - the real-time factor (simulated / wall seconds) of the whole run with the default
   ``BS23`` (the compiled Bogacki-Shampine 3(2) with PI step control), with ``DOPRI5`` (the
   compiled Dormand-Prince 5(4) with scipy's control, the default before), with ``RKC`` (the
-  compiled Runge-Kutta-Chebyshev method) and with scipy's
+  compiled Runge-Kutta-Chebyshev method), with ``ROS34PW2`` (the compiled Rosenbrock-W
+  method, PI control) and with scipy's
   ``RK45`` at the scenario's tolerances, the recorder's samples evaluated but not written
-  (``simulate``); repeats interleaved (BS23, DOPRI5, RKC, RK45, BS23, ...) so that the machine's
+  (``simulate``); repeats interleaved (BS23, DOPRI5, RKC, ROS34PW2, RK45, BS23, ...) so that
+  the machine's
   load hits all alike; min and median, the ratios of the medians, and each method's
   right-hand-side calls (the step count is the machine-independent part of the speed);
 - the per-part cost of one right-hand-side call [µs], each part timed inside a jitted loop
@@ -230,14 +232,14 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
 
 #: (name, method, step control) of the runs timed against each other
 RUNS = (("BS23", "BS23", "pi"), ("DOPRI5", "DOPRI5", "standard"), ("RKC", "RKC", "standard"),
-        ("RK45", "RK45", "standard"))  # fmt: skip
+        ("ROS34PW2", "ROS34PW2", "pi"), ("RK45", "RK45", "standard"))  # fmt: skip
 #: the compiled runs (compiled before the timing)
-COMPILED_RUNS = 3
+COMPILED_RUNS = 4
 
 
 def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str, list[float]]:
-    """Real-time factor of the whole run by method, repeats interleaved; ``<name> rhs
-    calls`` each run's right-hand-side calls."""
+    """Real-time factor of the whole run by method, repeats interleaved; ``<name> CPU`` the
+    same by the process's CPU time, ``<name> rhs calls`` each run's right-hand-side calls."""
     sc = _scenario(normal)
     model = build_model(sc)
     y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
@@ -252,9 +254,13 @@ def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str
     out = {"RK45 wall per rhs evaluation": []}
     for _ in range(repeats):
         for name, method, control in RUNS:
+            cpu = time.process_time()
             r = simulate(model, y0, t_end, method=method, step_control=control, **opts)
+            cpu = time.process_time() - cpu
             assert r.status == "completed", r.message
             out.setdefault(name, []).append(r.stats["real_time_factor"])
+            # by CPU time: the process's own work, steadier than the wall on a shared machine
+            out.setdefault(f"{name} CPU", []).append(r.stats["simulated_time_s"] / cpu)
             out.setdefault(f"{name} rhs calls", []).append(r.stats["nfev"])
             if method == "RK45":
                 out["RK45 wall per rhs evaluation"].append(
@@ -336,12 +342,17 @@ def run(quick: bool = False) -> dict:
                             ">= 20", min(rtf["BS23"]) >= 20))  # fmt: skip
         results.append(_row(f"{label}: real-time factor DOPRI5", rtf["DOPRI5"], "x"))
         results.append(_row(f"{label}: real-time factor RKC", rtf["RKC"], "x"))
+        results.append(_row(f"{label}: real-time factor ROS34PW2", rtf["ROS34PW2"], "x",
+                            ">= 10", min(rtf["ROS34PW2"]) >= 10))  # fmt: skip
         results.append(_row(f"{label}: real-time factor RK45", rtf["RK45"], "x"))
-        for name in ("DOPRI5", "RKC", "RK45"):
+        for name in ("DOPRI5", "RKC", "ROS34PW2", "RK45"):
             ratio = statistics.median(rtf["BS23"]) / statistics.median(rtf[name])
             results.append(_row(f"{label}: BS23 / {name}", [ratio], "x"))
         for name, _method, _control in RUNS:
             results.append(_row(f"{label}: {name} rhs calls", rtf[f"{name} rhs calls"], "-"))
+        for name, _method, _control in RUNS:
+            results.append(_row(f"{label}: real-time factor {name} by CPU time",
+                                rtf[f"{name} CPU"], "x"))  # fmt: skip
         parts = breakdown(normal, repeats, quick)
         kernel = statistics.median(parts["kernel"])
         contacts = statistics.median(parts["contacts"])
@@ -371,5 +382,6 @@ def run(quick: bool = False) -> dict:
                         min(alone) <= 10.0))  # fmt: skip
     results.append(_row("normal: hertz: run_scenario wall", rec, "s"))
     results.append(_row("normal: hertz: unrecorded run wall", bare, "s"))
-    return {"title": "Compiled BS23, DOPRI5 and RKC vs scipy RK45 on curve_R250 (one core)",
+    return {"title": "Compiled BS23, DOPRI5, RKC and ROS34PW2 vs scipy RK45 on curve_R250 "
+            "(one core)",
             "results": results, "meta": meta}  # fmt: skip

@@ -1,5 +1,6 @@
 """The compiled integrators (``run.solver.method: DOPRI5``, ``BS23``; ``step_control:
-standard | pi``; and ``RKC``, tests/test_rkc.py) against scipy's RK45, their reference.
+standard | pi``; ``RKC``, tests/test_rkc.py; ``ROS34PW2``, tests/test_rosw.py) against
+scipy's RK45, their reference.
 
 DOPRI5 and BS23 implement the tableau, error norm, step control, initial step and dense
 output of scipy's RK45 and RK23 (Dormand & Prince 1980; Bogacki & Shampine 1989; Hairer,
@@ -212,9 +213,10 @@ def rk45_records(tmp_path_factory):
 
 
 #: the compiled methods and step controls held to RK45: the default (BS23, PI), the first
-#: compiled default (DOPRI5, scipy's control) and RKC (its own control, rkc.f's); DOPRI5
-#: with PI steps as the PI formula says (test_compiled_steps_are_the_references)
-COMPILED = [("BS23", "pi"), ("DOPRI5", "standard"), ("RKC", "standard")]
+#: compiled default (DOPRI5, scipy's control), RKC (its own control, rkc.f's) and the
+#: Rosenbrock-W ROS34PW2 (PI, tests/test_rosw.py); DOPRI5 with PI steps as the PI formula
+#: says (test_compiled_steps_are_the_references)
+COMPILED = [("BS23", "pi"), ("DOPRI5", "standard"), ("RKC", "standard"), ("ROS34PW2", "pi")]
 
 
 @pytest.mark.slow
