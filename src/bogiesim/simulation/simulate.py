@@ -553,15 +553,19 @@ ROSW = "ROS34PW2"
 COMPILED_NAMES = (*COMPILED_METHODS, RKC, ROSW)
 #: the methods that take either step control, ``standard`` or ``pi``
 PI_METHODS = (*COMPILED_METHODS, ROSW)
-#: ROS34PW2's Jacobian: refreshed after this many accepted steps, and at a rejection only
-#: if at least ROSW_REJECT_AGE steps old. A W-method keeps its order with a stale J; what a
-#: fresher one buys is fewer rejections and longer steps where the contact changes.
-#: Measured on curve_R250 (the numpy replay of tools/step_diagnosis.py --rosw, rhs calls
-#: with the Jacobians' 40 each): every 5 / 10 / 20 / 50 / 100 steps and at every rejection
-#: 29 414 / 20 969 / 16 514 / 14 463 / 15 156; every 50 and never at a rejection 12 552,
-#: at rejections of a J 5 or 20 steps old 13 428 and 12 592; never refreshed 21 304
-ROSW_REFRESH = 50
-ROSW_REJECT_AGE = 20
+#: ROS34PW2's Jacobian (forward differences, one call per state): refreshed after this many
+#: accepted steps, and at a rejection if at least ROSW_REJECT_AGE steps old (never: on the
+#: vehicle a rejection is the contact or the track changing faster than the step, rarely a
+#: stale J). A W-method keeps its order with a stale J; a fresher one buys fewer rejections
+#: and longer steps where the contact changes, at n calls each. Measured on curve_R250 (the
+#: compiled run; rhs calls with the Jacobians' 40 each) every 50 / 100 / 200 steps 12 600 /
+#: 11 801 / 12 975 calls; every 50 and at rejections of a J 20 steps old 12 763; at a
+#: second or third rejection in a row 13 396, 12 873; only at rejections (the numpy replay,
+#: tools/step_diagnosis.py --rosw) 21 304. On vehicle_straight_irregular's first second
+#: (78 states, the steps limited by the track's roughness) every 100: 52 598, every 50 and
+#: at rejections of a J 20 steps old 73 296, at a second rejection in a row 126 632
+ROSW_REFRESH = 100
+ROSW_REJECT_AGE = math.inf
 #: stages per RKC step at most: a real stability interval of ~0.65 * 50^2 = 1600 h, i.e.
 #: steps up to ~0.4 s at the vehicle's |lambda| ~ 3600 1/s, far beyond what accuracy allows
 RKC_MAX_STAGES = 50
