@@ -15,8 +15,16 @@ Sommeijer, Shampine & Verwer 1997, with the stage rule s = 1 + floor(sqrt(1 + 1.
 and the mode that limits it: RKC's region is a thin strip along the negative real axis,
 so an oscillatory mode can limit it long before the real ones do.
 
+``--rosw``: the same for the Rosenbrock-W method ROS34PW2 (Rang & Angermann, BIT 45, 2005;
+the prototype of :mod:`bogiesim.simulation._rosw_kernel`): replayed in numpy on
+``Model.rhs`` with the forward-difference Jacobian refreshed every ``--refresh`` accepted
+steps and at rejections of one ``--reject-age`` steps old, scipy's LU, the compiled methods'
+RMS norm and PI control; its rhs calls count the Jacobians' columns. ``--gate``: issue 12's
+gate against scipy RK45 on the output samples (its cubic Hermite interpolant).
+
 Usage: PYTHONPATH=src python tools/step_diagnosis.py [--scenario PATH]
 [--normal hertz|kik_piotrowski] [--until S] [--jacobian] [--rkc] [--pi] [--rate-atol A]
+[--rosw [--refresh K] [--reject-age A] [--gate]]
 """
 
 from __future__ import annotations
@@ -165,7 +173,9 @@ def rosw_step(fun, t, y, f, h, jac):
     return y + ROSW_B @ k, (ROSW_B - ROSW_BHAT) @ k, 3
 
 
-def rosw_replay(model, y0, t_end, rtol, atol, refresh=20, samples=None, flange=True, reject_age=1):
+def rosw_replay(
+    model, y0, t_end, rtol, atol, refresh=100, samples=None, flange=True, reject_age=10**9
+):
     """Every attempted ROS34PW2 step with the compiled methods' RMS norm and PI control
     (k = 3: the embedded order is 2); the forward-difference Jacobian (``state_steps``)
     refreshed after every ``refresh`` accepted steps and at a rejection if it is at least
@@ -397,12 +407,12 @@ def main():
     ap.add_argument("--pi", action="store_true", help="the PI step control")
     ap.add_argument("--rkc", action="store_true", help="RKC's stable step at the probes")
     ap.add_argument("--rosw", action="store_true", help="replay ROS34PW2 instead")
-    ap.add_argument("--refresh", type=int, default=20, help="ROS34PW2: Jacobian every K steps")
+    ap.add_argument("--refresh", type=int, default=100, help="ROS34PW2: Jacobian every K steps")
     ap.add_argument(
         "--reject-age",
         type=int,
-        default=1,
-        help="ROS34PW2: a rejection refreshes a Jacobian this many steps old",
+        default=10**9,
+        help="ROS34PW2: a rejection refreshes a Jacobian this many steps old (default never)",
     )
     ap.add_argument("--gate", action="store_true", help="ROS34PW2: issue 12's gate vs RK45")
     ap.add_argument(
@@ -437,7 +447,8 @@ def main():
         samples = np.arange(1, int(t_end / dt + 1e-9) + 1) * dt
         attempts, count, states = rosw_replay(model, y0, t_end, rtol, atol, args.refresh,
                                               samples, reject_age=args.reject_age)  # fmt: skip
-        print(f"ROS34PW2, Jacobian refreshed every {args.refresh} steps and at rejections: "
+        print(f"ROS34PW2, Jacobian every {args.refresh} steps and at rejections of one "
+              f"{args.reject_age} old: "
               f"rhs calls {count['rhs']} (Jacobians {count['jac']}: "
               f"{count['jac'] * y0.size} calls), LUs {count['lu']}; "
               f"replay wall {time.perf_counter() - w0:.1f} s")  # fmt: skip
