@@ -1,10 +1,11 @@
-"""Integrator driver: the compiled BS23, DOPRI5 or RKC or scipy's ODE solvers on the model,
-events, and the recorder.
+"""Integrator driver: the compiled BS23, DOPRI5, RKC or ROS34PW2 or scipy's ODE solvers on
+the model, events, and the recorder.
 
 :func:`simulate` runs a compiled embedded Runge-Kutta pair (``BS23``, the default, and
 ``DOPRI5``: scipy RK23's and RK45's methods in :mod:`bogiesim.simulation._dopri5_kernel`,
 with scipy's or a PI step control), the compiled Runge-Kutta-Chebyshev method ``RKC``
-(:mod:`bogiesim.simulation._rkc_kernel`), both in blocks of steps with no Python inside a
+(:mod:`bogiesim.simulation._rkc_kernel`), the compiled Rosenbrock-W method ``ROS34PW2``
+(:mod:`bogiesim.simulation._rosw_kernel`), all in blocks of steps with no Python inside a
 block, or
 steps one of ``scipy.integrate``'s solvers (the ``OdeSolver`` classes that ``solve_ivp``
 drives, used step by step so that the run streams its samples to the result file, shows
@@ -889,8 +890,11 @@ def simulate(
         steps are limited by stability, and per right-hand-side call its stability interval
         is 1.5 times DOPRI5's, docs/dynamics.md), ``DOPRI5`` (the compiled Dormand-Prince
         5(4): scipy RK45's), ``RKC`` (the compiled second-order Runge-Kutta-Chebyshev
-        method, :mod:`._rkc_kernel`: stages grown with the stiffness; its own step control)
-        or a scipy solver:
+        method, :mod:`._rkc_kernel`: stages grown with the stiffness; its own step control),
+        ``ROS34PW2`` (the compiled Rosenbrock-W method of order 3, :mod:`._rosw_kernel`:
+        linearly implicit, its steps held by accuracy, not by the contact's stiff modes;
+        fewer calls than BS23 on smooth track, more where the track's roughness limits the
+        step, docs/dynamics.md) or a scipy solver:
         ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
