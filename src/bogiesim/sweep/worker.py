@@ -103,10 +103,16 @@ def kernel_key(scenario) -> tuple[str, ...]:
     one, scipy's methods have none)."""
     if scenario.type == "flange_climb":
         return (scenario.type, scenario.contact.normal)
-    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC
+    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC, ROSW
 
     method = scenario.run.solver.method
-    loop = "RKC" if method == RKC else "BS23/DOPRI5" if method in COMPILED_METHODS else "scipy"
+    loop = (
+        method
+        if method in (RKC, ROSW)
+        else "BS23/DOPRI5"
+        if method in COMPILED_METHODS
+        else "scipy"
+    )
     return (scenario.type, scenario.contact.normal, loop)
 
 
@@ -121,13 +127,15 @@ def kernel_variants(scenarios) -> tuple[str, ...]:
 
 def integrator_kernel(method: str):
     """The compiled block loop of the integrator ``method`` (``run.solver.method``): the
-    embedded pairs' (BS23, DOPRI5) or RKC's; None for scipy's methods, which step from
-    Python and call only the right-hand side."""
-    from bogiesim.simulation import _dopri5_kernel, _rkc_kernel
-    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC
+    embedded pairs' (BS23, DOPRI5), RKC's or ROS34PW2's; None for scipy's methods, which
+    step from Python and call only the right-hand side."""
+    from bogiesim.simulation import _dopri5_kernel, _rkc_kernel, _rosw_kernel
+    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC, ROSW
 
     if method == RKC:
         return _rkc_kernel.advance
+    if method == ROSW:
+        return _rosw_kernel.advance
     return _dopri5_kernel.advance if method in COMPILED_METHODS else None
 
 
