@@ -290,14 +290,25 @@ def test_the_warm_up_takes_one_case_of_each_normal_model_and_integrator(tmp_path
 
     extra = ("  - {id: hz, contact.normal: hertz}\n  - {id: hz_rkc, contact.normal: hertz, "
              "run.solver.method: RKC}\n  - {id: dp, run.solver.method: DOPRI5}\n"
-             "  - {id: rk, run.solver.method: RK45}\n")  # fmt: skip
+             "  - {id: rk, run.solver.method: RK45}\n"
+             "  - {id: ros, run.solver.method: ROS34PW2}\n")  # fmt: skip
     spec = load_spec(write_spec(tmp_path, speeds=(50, 60, 80), extra=extra))
     by_id = {c.id: c.scenario for c in spec.cases}
     assert kernel_key(by_id["dp"]) == kernel_key(by_id["solid_irw"])  # DOPRI5 = BS23's loop
     variants = kernel_variants(c.scenario for c in spec.cases)
     # the grid's three speeds and the IRW case: one (kik_piotrowski, BS23); then Hertz with
-    # BS23, Hertz with RKC, and RK45 (no compiled loop): in the cases' order
+    # BS23, Hertz with RKC, RK45 (no compiled loop) and ROS34PW2 (its own loop): in the
+    # cases' order
     keys = [kernel_key(scenario_from_text(t)) for t in variants]
     assert keys == [("run", "kik_piotrowski", "BS23/DOPRI5"), ("run", "hertz", "BS23/DOPRI5"),
-                    ("run", "hertz", "RKC"), ("run", "kik_piotrowski", "scipy")]  # fmt: skip
+                    ("run", "hertz", "RKC"), ("run", "kik_piotrowski", "scipy"),
+                    ("run", "kik_piotrowski", "ROS34PW2")]  # fmt: skip
     assert variants[0] == spec.cases[0].text()
+    # each compiled integrator's own block loop is what the warm-up compiles and checks
+    from bogiesim.simulation import _dopri5_kernel, _rkc_kernel, _rosw_kernel
+    from bogiesim.sweep.worker import integrator_kernel
+
+    loops = {m: integrator_kernel(m) for m in ("BS23", "DOPRI5", "RKC", "ROS34PW2", "RK45")}
+    assert loops == {"BS23": _dopri5_kernel.advance, "DOPRI5": _dopri5_kernel.advance,
+                     "RKC": _rkc_kernel.advance, "ROS34PW2": _rosw_kernel.advance,
+                     "RK45": None}  # fmt: skip
