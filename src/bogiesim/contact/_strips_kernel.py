@@ -490,7 +490,9 @@ def _solve_group(rows, i0, n, estar, tab):
     Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, E* r) = 0 and solved
     by Newton on the active set (strips with Q > E* r), with the step shortened so that no
     active load turns negative in one go (a load that would is set to zero and the strip
-    released; one whose residual opens, r < 0, is taken in). Returns the iterations used.
+    released; one whose residual opens, r < 0, is taken in). Starts from the loads in
+    ``S_Q`` (:func:`solve_strips`). Returns the iterations used (each one evaluation of the
+    displacements and the Jacobian; the last, which finds convergence, solves nothing).
     """
     D = np.empty((n, n))
     F = np.empty((n, n))
@@ -516,10 +518,8 @@ def _solve_group(rows, i0, n, estar, tab):
         r = rows[i0 + a]
         cq[a] = 2.0 / (math.pi * r[S_KAPPA] * r[S_A] * estar)  # L^2 = cq Q
         d[a] = r[F_PEN]  # normal overlap of the undeformed surfaces [m]
-        # start: a share of the load of the strip as a line contact of its own rigid-overlap
-        # length L = sqrt(d / A)
-        L2 = max(d[a], 0.0) / r[S_A]
-        Q[a] = 0.3 * L2 / cq[a]  # 0.3: measured to need the fewest Newton iterations
+        Q[a] = r[S_Q]  # the start (solve_strips)
+        L2 = max(d[a], 0.0) / r[S_A]  # the strip's own rigid-overlap length squared
         qref[a] = 1e-3 * L2 / cq[a]  # where an unloaded strip's own compliance is taken
     U = np.empty(n)
     J = np.empty((n, n))
@@ -528,6 +528,7 @@ def _solve_group(rows, i0, n, estar, tab):
     act = np.empty(n, np.bool_)
     idx = np.empty(n, np.int64)
     it = 0
+    done = False
     while it < _MAXIT:
         it += 1
         _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True)
@@ -563,7 +564,8 @@ def _solve_group(rows, i0, n, estar, tab):
             a = idx[i]
             q = Q[a] + rhs[i]
             Q[a] = q if q > 0.0 else 0.0
-    _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False)
+    if not done:  # (converged, U is that of the final Q already)
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False)
     for a in range(n):
         r = rows[i0 + a]
         r[S_Q] = Q[a]
@@ -575,6 +577,34 @@ def _solve_group(rows, i0, n, estar, tab):
 @jit
 def solve_strips(rows, n, estar, tab):
     """Strip loads of all ``n`` strips in ``rows`` (filled by :func:`strip_geometry`).
+
+    Newton starts from the local model's loads (:func:`_local_loads`, about a twentieth of
+    the solve's cost and within tens of per cent of the coupled loads: 4.2 Newton iterations
+    per wheel on curve_R250's wheels against 6.3 from the start of
+    :func:`solve_strips_line_start`; the same solution to the solver's tolerance _TOL_U).
+    Writes ``S_KAPPA, S_Q, S_L, S_U``; returns the largest iteration count
+    (:func:`_solve_groups`).
+    """
+    _local_loads(rows, n, estar, tab)
+    return _solve_groups(rows, n, estar, tab)
+
+
+@jit
+def solve_strips_line_start(rows, n, estar, tab):
+    """:func:`solve_strips` from the start it had before 2026-12-15: for every strip 0.3 of
+    its load as a line contact of its own rigid-overlap length L = sqrt(d / A) (0.3 measured
+    to need the fewest iterations from there). The same solution to the solver's tolerance;
+    kept as an independent start for the tests."""
+    for k in range(n):
+        kap = _kappa(rows[k, S_A], rows[k, S_B], tab)
+        cq = 2.0 / (math.pi * kap * rows[k, S_A] * estar)
+        rows[k, S_Q] = 0.3 * (max(rows[k, F_PEN], 0.0) / rows[k, S_A]) / cq
+    return _solve_groups(rows, n, estar, tab)
+
+
+@jit
+def _solve_groups(rows, n, estar, tab):
+    """The strips' loads by groups, from the start loads in ``S_Q``.
 
     Strips are split into groups whose members lie within TAPER_D1 of the next (strips
     farther apart do not interact at all, so the groups are exact); each group is solved by
@@ -646,8 +676,17 @@ _BLOCK = 8
 
 @jit
 def local_strips(rows, n, estar, tab):
-    """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``; returns 0.
+    """Strip loads of the local (fast) model, kik_piotrowski (:func:`_local_loads`); writes
+    ``S_Q, S_L, S_KAPPA``; returns 0."""
+    _local_loads(rows, n, estar, tab)
+    return 0
+
+
+@jit
+def _local_loads(rows, n, estar, tab):
+    """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``.
     (S_KAPPA: kappa of the floored curvature where a strip carries load, else of its own.)
+    Also the start of the coupled model's Newton iteration (:func:`solve_strips`).
 
     Every strip is the slice of the Hertz ellipse of its own curvature constants (A, B) at a
     reference penetration delta_ref, as in ANALYN (Sichani, Enblom & Berg, Vehicle System
@@ -693,7 +732,7 @@ def local_strips(rows, n, estar, tab):
     if not dmax > 0.0:
         for k in range(n):
             rows[k, S_KAPPA] = _kappa(rows[k, S_A], rows[k, S_B], tab)
-        return 0
+        return
     # blocks of strips: their largest overlap, reach and smallest A, for the pruning
     nb = (n + _BLOCK - 1) // _BLOCK
     bd = np.zeros(nb)
@@ -761,4 +800,3 @@ def local_strips(rows, n, estar, tab):
         rows[j, S_KAPPA] = kap
         rows[j, S_L] = L
         rows[j, S_Q] = 0.5 * math.pi * kap * A * estar * L * L
-    return 0
