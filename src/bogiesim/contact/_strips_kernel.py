@@ -253,14 +253,16 @@ def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows
     overlaps) and a test skipped tread strips, the scan is redone without the finer tests,
     so that tread_gap is always that of the interval scan alone.
     """
-    n, tread_gap, skipped_tread = _scan_strips(
-        wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, True
-    )
-    if skipped_tread and not tread_gap < 0.0:
+    # one call site with a runtime flag: called with the literals True and False, numba
+    # compiled _scan_strips twice (two literal signatures, 5.6 s of a cold start)
+    tests = True
+    while True:
         n, tread_gap, skipped_tread = _scan_strips(
-            wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, False
+            wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, tests
         )
-    return n, tread_gap
+        if not (tests and skipped_tread and not tread_gap < 0.0):
+            return n, tread_gap
+        tests = False
 
 
 @jit_inline
@@ -408,41 +410,48 @@ def _taper(D):
 
 
 @jit
-def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian):
+def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian, iL, hw):
     """Displacements U[a] = sum_b G_ab(Q_b) of strips i0..i0+n-1 and (optionally) the
-    Jacobian J[a, b] = dG_ab/dQ_b. D, F: distances [m] and coupling factors (taper n.n)."""
+    Jacobian J[a, b] = dG_ab/dQ_b. D, F: distances [m] and coupling factors (taper n.n);
+    iL, hw: work arrays of n (each strip's 1/L and half width).
+
+    Row by row (a outer): D, F and J are read and written along their rows, in memory
+    order (10 % less time than column by column on curve_R250's flange patch, measured; the
+    sums over b run in the same order, so the result is the same to the bit).
+    """
     inv = 1.0 / (math.pi * estar)
-    for a in range(n):
-        U[a] = 0.0
     for b in range(n):
         qb = Q[b]
-        if qb <= 0.0 and not with_jacobian:
-            continue
         # an unloaded strip's Jacobian column is taken at a small reference load (the self
         # term's derivative is infinite at zero load: G ~ Q ln(1/Q))
-        Lb = math.sqrt(cq[b] * (qb if qb > 0.0 else qref[b]))
-        hw = 0.5 * rows[i0 + b, S_W]
-        iL = 1.0 / Lb
-        for a in range(n):
+        iL[b] = 1.0 / math.sqrt(cq[b] * (qb if qb > 0.0 else qref[b]))
+        hw[b] = 0.5 * rows[i0 + b, S_W]
+    for a in range(n):
+        u = 0.0
+        for b in range(n):
+            qb = Q[b]
+            if qb <= 0.0 and not with_jacobian:
+                continue
             f = F[a, b]
             if f == 0.0:
                 if with_jacobian:
                     J[a, b] = 0.0
                 continue
             if a == b:
-                k1p, zkp = _kernel_pair(hw * iL, tab)
+                k1p, zkp = _kernel_pair(hw[b] * iL[b], tab)
                 kdiff = 2.0 * k1p
                 zdiff = 2.0 * zkp
             else:
                 Dab = D[a, b]
-                k1p, zkp = _kernel_pair((Dab + hw) * iL, tab)
-                k1m, zkm = _kernel_pair((Dab - hw) * iL, tab)
+                k1p, zkp = _kernel_pair((Dab + hw[b]) * iL[b], tab)
+                k1m, zkm = _kernel_pair((Dab - hw[b]) * iL[b], tab)
                 kdiff = k1p - k1m
                 zdiff = zkp - zkm
             if qb > 0.0:
-                U[a] += f * inv * qb * kdiff
+                u += f * inv * qb * kdiff
             if with_jacobian:
                 J[a, b] = f * inv * (kdiff - 0.5 * zdiff)
+        U[a] = u
 
 
 @jit
@@ -523,6 +532,8 @@ def _solve_group(rows, i0, n, estar, tab):
         qref[a] = 1e-3 * L2 / cq[a]  # where an unloaded strip's own compliance is taken
     U = np.empty(n)
     J = np.empty((n, n))
+    iL = np.empty(n)
+    hw = np.empty(n)
     M = np.empty((n, n))
     rhs = np.empty(n)
     act = np.empty(n, np.bool_)
@@ -531,7 +542,7 @@ def _solve_group(rows, i0, n, estar, tab):
     done = False
     while it < _MAXIT:
         it += 1
-        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True)
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True, iL, hw)
         done = True
         na = 0
         for a in range(n):
@@ -565,7 +576,7 @@ def _solve_group(rows, i0, n, estar, tab):
             q = Q[a] + rhs[i]
             Q[a] = q if q > 0.0 else 0.0
     if not done:  # (converged, U is that of the final Q already)
-        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False)
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False, iL, hw)
     for a in range(n):
         r = rows[i0 + a]
         r[S_Q] = Q[a]
