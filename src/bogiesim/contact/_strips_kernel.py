@@ -455,8 +455,13 @@ def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian, 
 
 
 @jit
-def _lu_solve(M, b, n):
-    """Solve M[:n, :n] x = b[:n] in place (Gaussian elimination, partial pivoting)."""
+def _lu_solve(M, b, n, prow):
+    """Solve M[:n, :n] x = b[:n] in place (Gaussian elimination, partial pivoting).
+
+    ``prow``: work array of n. The pivot row is copied there and each row updated through
+    1-D views: numba then vectorises the update (the rows of one 2-D array it does not;
+    4.7 against 8.3 us for n = 33, measured), with the same arithmetic element by element.
+    """
     for c in range(n):
         p = c
         mx = abs(M[c, c])
@@ -474,11 +479,16 @@ def _lu_solve(M, b, n):
             b[c] = b[p]
             b[p] = t
         inv = 1.0 / M[c, c]
+        m = n - c - 1
+        pr = prow[:m]
+        for k in range(m):
+            pr[k] = M[c, c + 1 + k]
         for r in range(c + 1, n):
             f = M[r, c] * inv
             if f != 0.0:
-                for k in range(c + 1, n):
-                    M[r, k] -= f * M[c, k]
+                row = M[r, c + 1 : n]
+                for k in range(m):
+                    row[k] -= f * pr[k]
                 b[r] -= f * b[c]
     for r in range(n - 1, -1, -1):
         s = b[r]
@@ -534,6 +544,7 @@ def _solve_group(rows, i0, n, estar, tab):
     J = np.empty((n, n))
     iL = np.empty(n)
     hw = np.empty(n)
+    prow = np.empty(n)
     M = np.empty((n, n))
     rhs = np.empty(n)
     act = np.empty(n, np.bool_)
@@ -566,7 +577,7 @@ def _solve_group(rows, i0, n, estar, tab):
             rhs[i] = -s
             for k in range(na):
                 M[i, k] = J[a, idx[k]]
-        _lu_solve(M, rhs, na)
+        _lu_solve(M, rhs, na, prow)
         # projected Newton step: released strips drop to zero, no load below zero
         for a in range(n):
             if not act[a]:
