@@ -8,15 +8,21 @@
   repeats interleaved and each repeat about 40 ms long whatever the model; min and median;
 - the right-hand side of ``scenarios/curve_R250.yaml`` at the state 60 m along the track
   (reached by running with Hertz), the same state evaluated with a model built for each
-  normal model (its own Hunt-Crossley factor): repeats interleaved (hertz, kik_piotrowski,
-  hertz, ...) so that the machine's load hits both alike; min and median of the repeats,
-  and the ratios to Hertz (the issue's budget: the default at most 2x Hertz);
+  normal model (its own Hunt-Crossley factor): repeats of every model interleaved (hertz,
+  elastic_strips, kik_piotrowski, hertz, ...) so that the machine's load hits all alike, each
+  about 40 ms long; min and median of the repeats (CPU time), and the ratios to Hertz (the
+  issue's budget: the default at most 2x Hertz);
 - the **strip kernel by part** (issue 12) on the wheel poses of a DOPRI5 run of curve_R250
   with the default contact (the samples in the curve, s >= 60 m): each part of
   ``strip_state`` timed alone in a jitted loop over the poses, on the inputs the previous
   parts gave there (strip_geometry, the normal loads, slips + damping, the equivalent
   ellipses, creep = Kalker + FASTSIM per strip, of it the Kalker look-ups alone), the whole
   ``wheel_contact`` and, as the difference, the pieces' assembly; µs per wheel;
+- the rhs kernel of every normal model in a compiled loop over the recorded curve states
+  (those of the strip-kernel section), µs per call and the ratios to Hertz;
+- **elastic_strips' coupled solve** on the same wheel poses: strips, groups and Newton
+  iterations per wheel, the solve (with strip_geometry) from the local model's loads (the
+  default start) and from the earlier line-contact start, and how far the two solutions differ;
 - **before/after** (issue 12): the tree of :data:`BASELINE_COMMIT` (checked out into a
   temporary git worktree) and this tree in alternating subprocesses on the same recorded
   poses and states: ``wheel_contact`` and ``strip_state`` µs per wheel, the rhs kernel and a
@@ -48,20 +54,33 @@ from bogiesim._numba import jit
 from bogiesim.contact import _wheel_contact_kernel as W
 from bogiesim.contact import fields as fc
 from bogiesim.contact._kalker_kernel import kalker_coefficients
-from bogiesim.contact._strips_kernel import MAXSTRIPS, NS, strip_geometry
+from bogiesim.contact._strips_kernel import (
+    _MAXIT,
+    MAXSTRIPS,
+    NS,
+    S_Q,
+    S_W,
+    TAPER_D1,
+    solve_strips,
+    solve_strips_line_start,
+    strip_geometry,
+)
 from bogiesim.contact.assembly import build_contact_geometry
 from bogiesim.contact.creep import model_parameters
 from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import NORMAL_MODELS, contact_parameters
 from bogiesim.contact.tables import contact_tables
 from bogiesim.contact.wheel import position_for_load, rigid_position
+from bogiesim.simulation import _rhs_kernel as K
 
 RESULT = "contact_strips"
 ROOT = Path(__file__).resolve().parents[1]
-#: the tree the before/after compares with: main before the strip-kernel round of
-#: 2026-12-15 afternoon (pow-free scan bound, shared table positions, FASTSIM two strips at a
-#: time); e90b022 (before issue 12's first strip-kernel stage) is in benchmarks/README.md
-BASELINE_COMMIT = "c4761b3"
+#: the tree the before/after compares with (the default contact, kik_piotrowski): main before
+#: elastic_strips' solver round of 2026-12-15 (its one change on the default's path: the strip
+#: scan compiled once, docs/contact_mechanics.md); c4761b3 (before the strip-kernel round of
+#: that afternoon) and e90b022 (before issue 12's first strip-kernel stage) are in
+#: benchmarks/README.md
+BASELINE_COMMIT = "29fc21c"
 POSES = {"centred": (0.0, 0.0), "tread": (3e-3, 7.2e-3), "root": (5.6e-3, 0.0),
          "flange": (6.6e-3, 15e-3)}  # fmt: skip
 LOAD = 65e3  # [N]
@@ -155,32 +174,28 @@ def rhs_models(quick: bool) -> tuple[list[dict], dict]:
     simulate(hertz, initial_state(hertz, sc.run.initial), t_end,
              on_sample=lambda ev: states.append(ev), **bd.SOLVER)  # fmt: skip
     t, y = states[-1].t, states[-1].y
-    timed = ["hertz", "kik_piotrowski"]
-    calls = 50 if quick else 1000
+    timed = list(NORMAL_MODELS)
+    # calls per repeat: elastic_strips' repeats as long as the others' (about 40 ms each)
+    calls = {m: (50 if quick else 1000) for m in timed}
+    calls["elastic_strips"] = 5 if quick else 200
     repeats = 2 if quick else 7
     times = {m: [] for m in timed}
     for m in models:
         models[m].rhs(t, y)  # compiled, caches warm
     for _ in range(repeats):
-        for m in timed:  # interleaved: hertz, kik_piotrowski, hertz, ...
-            t0 = time.perf_counter()
-            for _ in range(calls):
+        for m in timed:  # interleaved: hertz, elastic_strips, kik_piotrowski, hertz, ...
+            t0 = time.thread_time()
+            for _ in range(calls[m]):
                 models[m].rhs(t, y)
-            times[m].append((time.perf_counter() - t0) / calls * 1e6)
-    # the slow accurate model once, a few calls
-    n_es = 3 if quick else 30
-    t0 = time.perf_counter()
-    for _ in range(n_es):
-        models["elastic_strips"].rhs(t, y)
-    es = (time.perf_counter() - t0) / n_es * 1e6
+            times[m].append((time.thread_time() - t0) / calls[m] * 1e6)
     rows = _summary(times, "curve_R250 rhs")
-    for stat, f in (("min", min), ("median", statistics.median)):
-        ratio = f(times["kik_piotrowski"]) / f(times["hertz"])
-        rows.append({"name": f"curve_R250 rhs: kik_piotrowski / hertz ({stat}s)",
-                     "value": ratio, "unit": "-", "goal": "<= 2",
-                     "met": bool(ratio <= 2.0)})  # fmt: skip
-    rows.append({"name": "curve_R250 rhs: elastic_strips", "value": es, "unit": "us",
-                 "goal": "", "met": None})  # fmt: skip
+    for m in ("kik_piotrowski", "elastic_strips"):
+        for stat, f in (("min", min), ("median", statistics.median)):
+            ratio = f(times[m]) / f(times["hertz"])
+            met = bool(ratio <= 2.0) if m == "kik_piotrowski" else None
+            rows.append({"name": f"curve_R250 rhs: {m} / hertz ({stat}s)", "value": ratio,
+                         "unit": "-", "goal": "<= 2" if met is not None else "",
+                         "met": met})  # fmt: skip
     return rows, {"state_time_s": float(t), "repeats": repeats, "calls": calls,
                   "times_us": times}  # fmt: skip
 
@@ -308,6 +323,145 @@ def strip_parts(model, poses, sides, quick: bool) -> tuple[list[dict], dict]:
             "times_us": {("wheel_contact" if p < 0 else PART_NAMES[p].strip()): t
                          for p, t in times.items()}}  # fmt: skip
     return rows, meta
+
+
+# ------------------------------------------------- the rhs on the curve's states, every model
+@numba.njit
+def _kernel_loop(ts, ys, dydt, rc, rw, rws, rg, rb, args):
+    for i in range(ts.shape[0]):
+        K.rhs_kernel(ts[i], ys[i], dydt, rc, rw, rws, rg, rb, *args)
+
+
+def rhs_on_curve(sc_states, quick: bool) -> tuple[list[dict], dict]:
+    """The rhs kernel in a compiled loop over the recorded curve states, each normal model
+    (its own model, the same states), CPU time, repeats interleaved; µs per call."""
+    import bench_integrator as bi
+
+    from bogiesim.simulation.model import build_model
+
+    ts = np.array([t for t, _ in sc_states])
+    ys = np.array([y for _, y in sc_states])
+    prep = {}
+    for m in NORMAL_MODELS:
+        model = build_model(bi._scenario(m))
+        rec, dydt, args = model.new_records(), np.empty(ys.shape[1]), model.kernel_args()
+        _kernel_loop(ts[:1], ys[:1], dydt, *rec, args)  # compiled before timing
+        prep[m] = (dydt, *rec, args)
+    times = {m: [] for m in NORMAL_MODELS}
+    for _ in range(2 if quick else 7):
+        for m in NORMAL_MODELS:  # interleaved
+            t0 = time.thread_time()
+            _kernel_loop(ts, ys, *prep[m])
+            times[m].append((time.thread_time() - t0) / len(ts) * 1e6)
+    rows = _summary(times, "rhs kernel on the curve states")
+    for m in ("kik_piotrowski", "elastic_strips"):
+        for stat, f in (("min", min), ("median", statistics.median)):
+            rows.append({"name": f"rhs kernel on the curve states: {m} / hertz ({stat}s)",
+                         "value": f(times[m]) / f(times["hertz"]), "unit": "-", "goal": "",
+                         "met": None})  # fmt: skip
+    return rows, {"states": len(ts), "times_us": times}
+
+
+# --------------------------------------------------- elastic_strips' solve on the curve poses
+@jit
+def _elastic_solves(poses, sides, wheel, rail, wr, ds0, wfine, estar, tab, R, NN, IT, start):
+    """strip_geometry then the coupled solve at every pose (start 0: solve_strips, from the
+    local model's loads; 1: solve_strips_line_start); the rows in R, iterations in IT."""
+    for i in range(poses.shape[0]):
+        p = poses[i]
+        n = strip_geometry(wheel, rail, wr[sides[i]], p[1], p[2], p[3], p[4], ds0, wfine, tab,
+                           R[i])[0]  # fmt: skip
+        NN[i] = n
+        if start == 0:
+            IT[i] = solve_strips(R[i], n, estar, tab)
+        else:
+            IT[i] = solve_strips_line_start(R[i], n, estar, tab)
+
+
+@jit
+def _group_sizes(R, NN, sizes):
+    """Strips of every coupled group (solve_strips' grouping) at every pose; returns the
+    number of groups."""
+    g = 0
+    for p in range(R.shape[0]):
+        rows, n, i0 = R[p], NN[p], 0
+        while i0 < n:
+            i1 = i0 + 1
+            while i1 < n:
+                near = False
+                for a in range(i0, i1):
+                    d2 = ((rows[a, 0] - rows[i1, 0]) ** 2 + (rows[a, 1] - rows[i1, 1]) ** 2
+                          + (rows[a, 2] - rows[i1, 2]) ** 2)  # fmt: skip
+                    if d2 < TAPER_D1 * TAPER_D1:
+                        near = True
+                        break
+                if not near:
+                    break
+                i1 += 1
+            sizes[g] = i1 - i0
+            g += 1
+            i0 = i1
+    return g
+
+
+def elastic_solve(model, poses, sides, quick: bool) -> tuple[list[dict], dict]:
+    """elastic_strips' coupled solve on the wheel poses of the curve (``model``'s geometry
+    and strip grid): strips, groups and Newton iterations per wheel, its cost from either
+    start (CPU time, interleaved, µs per wheel, strip_geometry included: timed alone above)
+    and how far the two solutions differ (each converged to the solver's tolerance _TOL_U
+    on the displacements)."""
+    from bogiesim.contact.strips import strip_tables
+
+    poses, sides = poses[:: 6 if quick else 1], sides[:: 6 if quick else 1]
+    m = len(poses)
+    cpar = model.par[K.P_CONTACT : K.P_CONTACT + fc.NCP]
+    geo = (model.wheel, model.rail, model.wr, cpar[fc.CP_STRIP_DS0], cpar[fc.CP_STRIP_WFINE],
+           cpar[fc.CP_ESTAR], strip_tables())  # fmt: skip
+    out = {}
+    for start in (0, 1):
+        R = np.zeros((m, MAXSTRIPS, NS))
+        NN, IT = np.zeros(m, np.int64), np.zeros(m, np.int64)
+        args = (poses, sides, *geo, R, NN, IT, start)
+        _elastic_solves(*args)
+        out[start] = (args, R, NN, IT)
+    times = {0: [], 1: []}
+    for _ in range(2 if quick else 7):
+        for start in (0, 1):
+            t0 = time.thread_time()
+            _elastic_solves(*out[start][0])
+            times[start].append((time.thread_time() - t0) / m * 1e6)
+    (_, R0, NN, IT0), (_, R1, _, IT1) = out[0], out[1]
+    sizes = np.zeros(m * 8, np.int64)
+    sizes = sizes[: _group_sizes(R0, NN, sizes)]
+    q0, q1 = R0[..., S_Q], R1[..., S_Q]
+    dq = np.max(np.abs(q0 - q1), axis=1) / np.maximum(q0.max(axis=1), 1.0)
+    force = lambda r: np.sum(r[..., S_Q] * r[..., S_W], axis=1)  # noqa: E731
+    df = np.abs(force(R0) - force(R1)) / np.maximum(force(R1), 1.0)
+    stats = {
+        "strips per wheel (mean / max)": (float(NN.mean()), int(NN.max())),
+        "groups per wheel (mean)": float(len(sizes) / m),
+        "strips per group (mean / max)": (float(sizes.mean()), int(sizes.max())),
+        "iterations per wheel, local start (mean / max)": (float(IT0.mean()), int(IT0.max())),
+        "iterations per wheel, line start (mean / max)": (float(IT1.mean()), int(IT1.max())),
+        "wheels unconverged (local / line start)": (
+            int((IT0 >= _MAXIT).sum()),
+            int((IT1 >= _MAXIT).sum()),
+        ),
+        "largest load difference / largest load": float(dq.max()),
+        "largest normal-force difference, relative": float(df.max()),
+    }
+    rows = []
+    for start, label in ((0, "local start"), (1, "line start")):
+        for stat, f in (("min", min), ("median", statistics.median)):
+            rows.append({"name": f"elastic solve + geometry, {label} ({stat})",
+                         "value": f(times[start]), "unit": "us/wheel", "goal": "",
+                         "met": None})  # fmt: skip
+    for k, v in stats.items():
+        for i, x in enumerate(v if isinstance(v, tuple) else (v,)):
+            part = k.split("(")[1].rstrip(")").split(" / ")[i] if isinstance(v, tuple) else ""
+            rows.append({"name": f"elastic solve: {k.split(' (')[0]}{' ' + part if part else ''}",
+                         "value": x, "unit": "-", "goal": "", "met": None})  # fmt: skip
+    return rows, {"poses": m, "stats": stats, "times_us": times}
 
 
 # ------------------------------------------------------------ before/after, two source trees
@@ -447,16 +601,20 @@ def run(quick: bool = False) -> dict:
     rhs_rows, meta = rhs_models(quick)
     model, states, poses, sides = curve_states(quick)
     part_rows, part_meta = strip_parts(model, poses, sides, quick)
+    curve_rows, curve_meta = rhs_on_curve(states, quick)
+    solve_rows, solve_meta = elastic_solve(model, poses, sides, quick)
     ab_rows, ab_meta = before_after(states, poses, sides, quick)
     return {
         "title": "normal-contact models: per wheel (65 kN), per curve_R250 rhs call, the strip "
         "kernel by part, before/after issue 12's strip work; one core",
-        "results": wheel_rows + rhs_rows + part_rows + ab_rows,
+        "results": wheel_rows + rhs_rows + part_rows + curve_rows + solve_rows + ab_rows,
         "meta": {
             **meta,
             "wheel_times_us": wheel_meta,
             "wheel_repeats": 2 if quick else 5,
             "strip_parts": part_meta,
+            "rhs_on_curve": curve_meta,
+            "elastic_solve": solve_meta,
             "before_after": ab_meta,
         },
     }

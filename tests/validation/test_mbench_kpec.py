@@ -314,3 +314,30 @@ def test_kik_piotrowski_against_the_better_of_kpec_and_analyn(results, tangentia
     for q, err in ours.items():
         bound = KP_SHORTFALLS.get((y_mm, q), min(kpec[q], analyn[q]))
         assert err <= bound, (y_mm, q, err, bound)
+
+
+@pytest.mark.parametrize("y_mm", CASES)
+def test_elastic_strips_solution_is_the_same_from_either_newton_start(geom, reference, y_mm):
+    """The A-2.2 patches at CONTACT's F_N: the coupled solve from the local model's loads
+    (``solve_strips``, the default since 2026-12-15) and from the earlier start
+    (``solve_strips_line_start``) satisfy the complementarity conditions to the solver's
+    tolerance _TOL_U and give the same loads: the speed-up changed no validated figure above.
+    Tolerances as tests/contact/test_elastic_solve.py (1e-5 of the largest strip load: 5x the
+    largest difference on 1856 curve_R250 wheel poses; 1e-6 on the normal force)."""
+    from bogiesim.contact import _strips_kernel as SK
+    from bogiesim.contact import fields as fc
+    from bogiesim.contact.strips import strip_tables
+
+    fn = reference[("CONTACT_exact", y_mm)]["FN_N"]
+    y, z0, roll, yaw = _pose(geom, y_mm, reference)
+    res = _strip_case(geom, y, z0, roll, yaw, fn, "elastic_strips")
+    n = res.rows.shape[0]
+    line = res.rows.copy()
+    assert SK.solve_strips_line_start(line, n, ESTAR, strip_tables()) < SK._MAXIT
+    for rows in (res.rows, line):
+        gap = rows[:, SK.S_U] - rows[:, fc.F_PEN]
+        on = rows[:, SK.S_Q] > 0.0
+        assert abs(gap[on]).max() <= SK._TOL_U
+        assert (gap[~on] >= 0.0).all()
+    assert abs(res.rows[:, SK.S_Q] - line[:, SK.S_Q]).max() <= 1e-5 * line[:, SK.S_Q].max()
+    assert (line[:, SK.S_Q] * line[:, SK.S_W]).sum() == pytest.approx(res.normal_force, rel=1e-6)
