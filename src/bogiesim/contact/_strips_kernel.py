@@ -500,18 +500,26 @@ def _lu_solve(M, b, n, prow):
 #: convergence of the strip solve: overlap residual [m] and Newton iterations
 _TOL_U = 1e-11
 _MAXIT = 60
+#: weight c of the residual in the complementarity function min(Q, c E* r) [-]. Any c > 0 has
+#: the same solution; with c = 1 an edge strip could cycle between released (Q = 0, r < 0:
+#: taken in) and loaded (its tiny Newton load, taken with the Jacobian at the reference load
+#: qref, overshooting its overlap by more than Q / E*: released), to _MAXIT unconverged (2 of
+#: 1856 curve_R250 wheel poses, measured). A small c keeps such a strip loaded for the next
+#: step, where its own Jacobian brings r to 0 (0 unconverged, at most 6 iterations)
+_C_ACTIVE = 0.1
 
 
 @jit
 def _solve_group(rows, i0, n, estar, tab):
     """Strip loads of one group of coupled strips i0..i0+n-1 (semi-smooth Newton).
 
-    Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, E* r) = 0 and solved
-    by Newton on the active set (strips with Q > E* r), with the step shortened so that no
-    active load turns negative in one go (a load that would is set to zero and the strip
-    released; one whose residual opens, r < 0, is taken in). Starts from the loads in
-    ``S_Q`` (:func:`solve_strips`). Returns the iterations used (each one evaluation of the
-    displacements and the Jacobian; the last, which finds convergence, solves nothing).
+    Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, c E* r) = 0
+    (c = _C_ACTIVE) and solved by Newton on the active set (strips with Q > c E* r), with
+    the step shortened so that no active load turns negative in one go (a load that would is
+    set to zero and the strip released; one whose residual opens, r < 0, is taken in).
+    Starts from the loads in ``S_Q`` (:func:`solve_strips`). Returns the iterations used
+    (each one evaluation of the displacements and the Jacobian; the last, which finds
+    convergence, solves nothing).
     """
     D = np.empty((n, n))
     F = np.empty((n, n))
@@ -558,7 +566,7 @@ def _solve_group(rows, i0, n, estar, tab):
         na = 0
         for a in range(n):
             res = U[a] - d[a]
-            act[a] = Q[a] > estar * res
+            act[a] = Q[a] > _C_ACTIVE * estar * res
             if act[a]:
                 idx[na] = a
                 na += 1
@@ -616,7 +624,7 @@ def solve_strips_line_start(rows, n, estar, tab):
     """:func:`solve_strips` from the start it had before 2026-12-15: for every strip 0.3 of
     its load as a line contact of its own rigid-overlap length L = sqrt(d / A) (0.3 measured
     to need the fewest iterations from there). The same solution to the solver's tolerance;
-    kept as an independent start for the tests."""
+    kept as an independent start for the tests and the benchmark."""
     for k in range(n):
         kap = _kappa(rows[k, S_A], rows[k, S_B], tab)
         cq = 2.0 / (math.pi * kap * rows[k, S_A] * estar)
