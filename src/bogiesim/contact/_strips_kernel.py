@@ -460,7 +460,8 @@ def _lu_solve(M, b, n, prow):
 
     ``prow``: work array of n. The pivot row is copied there and each row updated through
     1-D views: numba then vectorises the update (the rows of one 2-D array it does not;
-    4.7 against 8.3 us for n = 33, measured), with the same arithmetic element by element.
+    4.9-5.1 against 8.9 us for n = 33, measured), with the same arithmetic element by
+    element.
     """
     for c in range(n):
         p = c
