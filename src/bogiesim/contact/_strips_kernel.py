@@ -609,10 +609,12 @@ def _solve_group(rows, i0, n, estar, tab):
 def solve_strips(rows, n, estar, tab):
     """Strip loads of all ``n`` strips in ``rows`` (filled by :func:`strip_geometry`).
 
-    Newton starts from the local model's loads (:func:`_local_loads`, about a twentieth of
-    the solve's cost and within tens of per cent of the coupled loads: 4.2 Newton iterations
-    per wheel on curve_R250's wheels against 6.3 from the start of
-    :func:`solve_strips_line_start`; the same solution to the solver's tolerance _TOL_U).
+    Newton starts from the local model's loads (:func:`_local_loads`, 1.8 of the solve's
+    30.6 us per wheel on curve_R250's wheel poses in the curve; its largest strip-load error
+    against the coupled loads was 3 % on a trailing wheel's tread patch and 84 % on the
+    leading wheel's flange patch, at the poses examined): 4.1 iterations per wheel against
+    6.6 from the start of
+    :func:`solve_strips_line_start`, the same solution to the solver's tolerance _TOL_U.
     Writes ``S_KAPPA, S_Q, S_L, S_U``; returns the largest iteration count
     (:func:`_solve_groups`).
     """
