@@ -253,14 +253,16 @@ def strip_geometry(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows
     overlaps) and a test skipped tread strips, the scan is redone without the finer tests,
     so that tread_gap is always that of the interval scan alone.
     """
-    n, tread_gap, skipped_tread = _scan_strips(
-        wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, True
-    )
-    if skipped_tread and not tread_gap < 0.0:
+    # one call site with a runtime flag: called with the literals True and False, numba
+    # compiled _scan_strips twice (two literal signatures, 5.6 s of a cold start)
+    tests = True
+    while True:
         n, tread_gap, skipped_tread = _scan_strips(
-            wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, False
+            wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, tab, rows, tests
         )
-    return n, tread_gap
+        if not (tests and skipped_tread and not tread_gap < 0.0):
+            return n, tread_gap
+        tests = False
 
 
 @jit_inline
@@ -408,46 +410,59 @@ def _taper(D):
 
 
 @jit
-def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian):
+def _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, with_jacobian, iL, hw):
     """Displacements U[a] = sum_b G_ab(Q_b) of strips i0..i0+n-1 and (optionally) the
-    Jacobian J[a, b] = dG_ab/dQ_b. D, F: distances [m] and coupling factors (taper n.n)."""
+    Jacobian J[a, b] = dG_ab/dQ_b. D, F: distances [m] and coupling factors (taper n.n);
+    iL, hw: work arrays of n (each strip's 1/L and half width).
+
+    Row by row (a outer): D, F and J are read and written along their rows, in memory
+    order (10 % less time than column by column on curve_R250's flange patch, measured; the
+    sums over b run in the same order, so the result is the same to the bit).
+    """
     inv = 1.0 / (math.pi * estar)
-    for a in range(n):
-        U[a] = 0.0
     for b in range(n):
         qb = Q[b]
-        if qb <= 0.0 and not with_jacobian:
-            continue
         # an unloaded strip's Jacobian column is taken at a small reference load (the self
         # term's derivative is infinite at zero load: G ~ Q ln(1/Q))
-        Lb = math.sqrt(cq[b] * (qb if qb > 0.0 else qref[b]))
-        hw = 0.5 * rows[i0 + b, S_W]
-        iL = 1.0 / Lb
-        for a in range(n):
+        iL[b] = 1.0 / math.sqrt(cq[b] * (qb if qb > 0.0 else qref[b]))
+        hw[b] = 0.5 * rows[i0 + b, S_W]
+    for a in range(n):
+        u = 0.0
+        for b in range(n):
+            qb = Q[b]
+            if qb <= 0.0 and not with_jacobian:
+                continue
             f = F[a, b]
             if f == 0.0:
                 if with_jacobian:
                     J[a, b] = 0.0
                 continue
             if a == b:
-                k1p, zkp = _kernel_pair(hw * iL, tab)
+                k1p, zkp = _kernel_pair(hw[b] * iL[b], tab)
                 kdiff = 2.0 * k1p
                 zdiff = 2.0 * zkp
             else:
                 Dab = D[a, b]
-                k1p, zkp = _kernel_pair((Dab + hw) * iL, tab)
-                k1m, zkm = _kernel_pair((Dab - hw) * iL, tab)
+                k1p, zkp = _kernel_pair((Dab + hw[b]) * iL[b], tab)
+                k1m, zkm = _kernel_pair((Dab - hw[b]) * iL[b], tab)
                 kdiff = k1p - k1m
                 zdiff = zkp - zkm
             if qb > 0.0:
-                U[a] += f * inv * qb * kdiff
+                u += f * inv * qb * kdiff
             if with_jacobian:
                 J[a, b] = f * inv * (kdiff - 0.5 * zdiff)
+        U[a] = u
 
 
 @jit
-def _lu_solve(M, b, n):
-    """Solve M[:n, :n] x = b[:n] in place (Gaussian elimination, partial pivoting)."""
+def _lu_solve(M, b, n, prow):
+    """Solve M[:n, :n] x = b[:n] in place (Gaussian elimination, partial pivoting).
+
+    ``prow``: work array of n. The pivot row is copied there and each row updated through
+    1-D views: numba then vectorises the update (the rows of one 2-D array it does not;
+    4.9-5.1 against 8.9 us for n = 33, measured), with the same arithmetic element by
+    element.
+    """
     for c in range(n):
         p = c
         mx = abs(M[c, c])
@@ -465,11 +480,16 @@ def _lu_solve(M, b, n):
             b[c] = b[p]
             b[p] = t
         inv = 1.0 / M[c, c]
+        m = n - c - 1
+        pr = prow[:m]
+        for k in range(m):
+            pr[k] = M[c, c + 1 + k]
         for r in range(c + 1, n):
             f = M[r, c] * inv
             if f != 0.0:
-                for k in range(c + 1, n):
-                    M[r, k] -= f * M[c, k]
+                row = M[r, c + 1 : n]
+                for k in range(m):
+                    row[k] -= f * pr[k]
                 b[r] -= f * b[c]
     for r in range(n - 1, -1, -1):
         s = b[r]
@@ -481,16 +501,26 @@ def _lu_solve(M, b, n):
 #: convergence of the strip solve: overlap residual [m] and Newton iterations
 _TOL_U = 1e-11
 _MAXIT = 60
+#: weight c of the residual in the complementarity function min(Q, c E* r) [-]. Any c > 0 has
+#: the same solution; with c = 1 an edge strip could cycle between released (Q = 0, r < 0:
+#: taken in) and loaded (its tiny Newton load, taken with the Jacobian at the reference load
+#: qref, overshooting its overlap by more than Q / E*: released), to _MAXIT unconverged (2 of
+#: 1856 curve_R250 wheel poses, measured). A small c keeps such a strip loaded for the next
+#: step, where its own Jacobian brings r to 0 (0 unconverged, at most 6 iterations)
+_C_ACTIVE = 0.1
 
 
 @jit
 def _solve_group(rows, i0, n, estar, tab):
     """Strip loads of one group of coupled strips i0..i0+n-1 (semi-smooth Newton).
 
-    Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, E* r) = 0 and solved
-    by Newton on the active set (strips with Q > E* r), with the step shortened so that no
-    active load turns negative in one go (a load that would is set to zero and the strip
-    released; one whose residual opens, r < 0, is taken in). Returns the iterations used.
+    Complementarity Q >= 0, r = u(Q) - d >= 0, Q r = 0 written as min(Q, c E* r) = 0
+    (c = _C_ACTIVE) and solved by Newton on the active set (strips with Q > c E* r), with
+    the step shortened so that no active load turns negative in one go (a load that would is
+    set to zero and the strip released; one whose residual opens, r < 0, is taken in).
+    Starts from the loads in ``S_Q`` (:func:`solve_strips`). Returns the iterations used
+    (each one evaluation of the displacements and the Jacobian; the last, which finds
+    convergence, solves nothing).
     """
     D = np.empty((n, n))
     F = np.empty((n, n))
@@ -516,26 +546,28 @@ def _solve_group(rows, i0, n, estar, tab):
         r = rows[i0 + a]
         cq[a] = 2.0 / (math.pi * r[S_KAPPA] * r[S_A] * estar)  # L^2 = cq Q
         d[a] = r[F_PEN]  # normal overlap of the undeformed surfaces [m]
-        # start: a share of the load of the strip as a line contact of its own rigid-overlap
-        # length L = sqrt(d / A)
-        L2 = max(d[a], 0.0) / r[S_A]
-        Q[a] = 0.3 * L2 / cq[a]  # 0.3: measured to need the fewest Newton iterations
+        Q[a] = r[S_Q]  # the start (solve_strips)
+        L2 = max(d[a], 0.0) / r[S_A]  # the strip's own rigid-overlap length squared
         qref[a] = 1e-3 * L2 / cq[a]  # where an unloaded strip's own compliance is taken
     U = np.empty(n)
     J = np.empty((n, n))
+    iL = np.empty(n)
+    hw = np.empty(n)
+    prow = np.empty(n)
     M = np.empty((n, n))
     rhs = np.empty(n)
     act = np.empty(n, np.bool_)
     idx = np.empty(n, np.int64)
     it = 0
+    done = False
     while it < _MAXIT:
         it += 1
-        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True)
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, True, iL, hw)
         done = True
         na = 0
         for a in range(n):
             res = U[a] - d[a]
-            act[a] = Q[a] > estar * res
+            act[a] = Q[a] > _C_ACTIVE * estar * res
             if act[a]:
                 idx[na] = a
                 na += 1
@@ -554,7 +586,7 @@ def _solve_group(rows, i0, n, estar, tab):
             rhs[i] = -s
             for k in range(na):
                 M[i, k] = J[a, idx[k]]
-        _lu_solve(M, rhs, na)
+        _lu_solve(M, rhs, na, prow)
         # projected Newton step: released strips drop to zero, no load below zero
         for a in range(n):
             if not act[a]:
@@ -563,7 +595,8 @@ def _solve_group(rows, i0, n, estar, tab):
             a = idx[i]
             q = Q[a] + rhs[i]
             Q[a] = q if q > 0.0 else 0.0
-    _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False)
+    if not done:  # (converged, U is that of the final Q already)
+        _influence(rows, i0, n, D, F, Q, qref, cq, estar, tab, U, J, False, iL, hw)
     for a in range(n):
         r = rows[i0 + a]
         r[S_Q] = Q[a]
@@ -575,6 +608,36 @@ def _solve_group(rows, i0, n, estar, tab):
 @jit
 def solve_strips(rows, n, estar, tab):
     """Strip loads of all ``n`` strips in ``rows`` (filled by :func:`strip_geometry`).
+
+    Newton starts from the local model's loads (:func:`_local_loads`, 1.8 of the solve's
+    30.6 us per wheel on curve_R250's wheel poses in the curve; its largest strip-load error
+    against the coupled loads was 3 % on a trailing wheel's tread patch and 84 % on the
+    leading wheel's flange patch, at the poses examined): 4.1 iterations per wheel against
+    6.6 from the start of
+    :func:`solve_strips_line_start`, the same solution to the solver's tolerance _TOL_U.
+    Writes ``S_KAPPA, S_Q, S_L, S_U``; returns the largest iteration count
+    (:func:`_solve_groups`).
+    """
+    _local_loads(rows, n, estar, tab)
+    return _solve_groups(rows, n, estar, tab)
+
+
+@jit
+def solve_strips_line_start(rows, n, estar, tab):
+    """:func:`solve_strips` from the start it had before 2026-12-15: for every strip 0.3 of
+    its load as a line contact of its own rigid-overlap length L = sqrt(d / A) (0.3 measured
+    to need the fewest iterations from there). The same solution to the solver's tolerance;
+    kept as an independent start for the tests and the benchmark."""
+    for k in range(n):
+        kap = _kappa(rows[k, S_A], rows[k, S_B], tab)
+        cq = 2.0 / (math.pi * kap * rows[k, S_A] * estar)
+        rows[k, S_Q] = 0.3 * (max(rows[k, F_PEN], 0.0) / rows[k, S_A]) / cq
+    return _solve_groups(rows, n, estar, tab)
+
+
+@jit
+def _solve_groups(rows, n, estar, tab):
+    """The strips' loads by groups, from the start loads in ``S_Q``.
 
     Strips are split into groups whose members lie within TAPER_D1 of the next (strips
     farther apart do not interact at all, so the groups are exact); each group is solved by
@@ -646,8 +709,17 @@ _BLOCK = 8
 
 @jit
 def local_strips(rows, n, estar, tab):
-    """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``; returns 0.
+    """Strip loads of the local (fast) model, kik_piotrowski (:func:`_local_loads`); writes
+    ``S_Q, S_L, S_KAPPA``; returns 0."""
+    _local_loads(rows, n, estar, tab)
+    return 0
+
+
+@jit
+def _local_loads(rows, n, estar, tab):
+    """Strip loads of the local (fast) model; writes ``S_Q, S_L, S_KAPPA``.
     (S_KAPPA: kappa of the floored curvature where a strip carries load, else of its own.)
+    Also the start of the coupled model's Newton iteration (:func:`solve_strips`).
 
     Every strip is the slice of the Hertz ellipse of its own curvature constants (A, B) at a
     reference penetration delta_ref, as in ANALYN (Sichani, Enblom & Berg, Vehicle System
@@ -693,7 +765,7 @@ def local_strips(rows, n, estar, tab):
     if not dmax > 0.0:
         for k in range(n):
             rows[k, S_KAPPA] = _kappa(rows[k, S_A], rows[k, S_B], tab)
-        return 0
+        return
     # blocks of strips: their largest overlap, reach and smallest A, for the pruning
     nb = (n + _BLOCK - 1) // _BLOCK
     bd = np.zeros(nb)
@@ -761,4 +833,3 @@ def local_strips(rows, n, estar, tab):
         rows[j, S_KAPPA] = kap
         rows[j, S_L] = L
         rows[j, S_Q] = 0.5 * math.pi * kap * A * estar * L * L
-    return 0
