@@ -282,6 +282,25 @@ def test_resume_after_a_kill_runs_only_the_missing_cases(engine, tmp_path):
     assert not list((out / "cases").glob("*.partial"))
 
 
+@pytest.mark.parametrize("name", ["vehicle_straight_irregular.yaml", "curve_R250.yaml"])
+def test_a_warm_up_stand_in_calls_the_same_compiled_versions(name):
+    # the stand-in (a short tangent, no irregularities) must give the right-hand side and the
+    # block loops arguments of the same numba types as the scenario itself, or the warm-up
+    # would compile versions the run does not use
+    from numba import typeof
+
+    from bogiesim.scenario import load_scenario
+    from bogiesim.simulation.model import build_model
+    from bogiesim.sweep.worker import warm_up_scenario
+
+    sc = load_scenario(find_data_file(name, "scenarios"))
+    stand_in = warm_up_scenario(sc)
+    assert stand_in.irregularities.spectrum is None and len(stand_in.track) == 1
+    a, b = build_model(sc), build_model(stand_in)
+    for part in ("kernel_args", "new_records"):
+        assert [typeof(x) for x in getattr(a, part)()] == [typeof(x) for x in getattr(b, part)()]
+
+
 def test_the_warm_up_takes_one_case_of_each_normal_model_and_integrator(tmp_path):
     # issue 12: the kernels are compiled once per normal-contact model (the tables' type)
     # and integrator (BS23 and DOPRI5 share a block loop; scipy's methods have none), so a
@@ -300,10 +319,18 @@ def test_the_warm_up_takes_one_case_of_each_normal_model_and_integrator(tmp_path
     # BS23, Hertz with RKC, RK45 (no compiled loop) and ROS34PW2 (its own loop): in the
     # cases' order
     keys = [kernel_key(scenario_from_text(t)) for t in variants]
-    assert keys == [("run", "kik_piotrowski", "BS23/DOPRI5"), ("run", "hertz", "BS23/DOPRI5"),
-                    ("run", "hertz", "RKC"), ("run", "kik_piotrowski", "scipy"),
-                    ("run", "kik_piotrowski", "ROS34PW2")]  # fmt: skip
-    assert variants[0] == spec.cases[0].text()
+    pair, rkc, rosw = (f"bogiesim.simulation.{m}" for m in ("_dopri5_kernel", "_rkc_kernel",
+                                                            "_rosw_kernel"))  # fmt: skip
+    kik = ("run", "kik_piotrowski")
+    assert keys == [(*kik, pair), ("run", "hertz", pair), ("run", "hertz", rkc), (*kik, "scipy"),
+                    (*kik, rosw)]  # fmt: skip
+    # each variant is a stand-in of the first case of its combination: the same vehicle,
+    # contact and solver on a short tangent without irregularities
+    first = scenario_from_text(variants[0])
+    case = spec.cases[0].scenario
+    assert (first.vehicle, first.contact, first.run.solver) == (case.vehicle, case.contact,
+                                                                case.run.solver)  # fmt: skip
+    assert len(first.track) == 1 and first.irregularities.spectrum is None
     # each compiled integrator's own block loop is what the warm-up compiles and checks
     from bogiesim.simulation import _dopri5_kernel, _rkc_kernel, _rosw_kernel
     from bogiesim.sweep.worker import integrator_kernel

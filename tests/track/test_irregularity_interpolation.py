@@ -183,3 +183,27 @@ def test_an_unknown_interpolation_is_refused(tmp_path):
     with pytest.raises(ValueError, match="interpolation 'spline' unknown; valid: linear, cubic"):
         Track.from_sections(scenario_from_text(SCENARIO).track,
                             irregularity_interpolation="spline")  # fmt: skip
+
+
+@pytest.mark.parametrize("spacing", [0.25, 0.05])  # a measuring trolley's 0.25 m; the table's
+def test_cubic_on_a_file_sampled_at_a_multiple_of_the_grid_is_the_spline(spacing):
+    # a uniform file whose spacing is a whole number of table cells: the table's grid runs
+    # through its samples, every cell lies in one sample interval, where the spline is one
+    # cubic, and the kernel's Hermite interpolant of its values and slopes is that cubic
+    rng = np.random.default_rng(7)
+    s = np.arange(-20.0, 80.0 + 1e-9, spacing)
+    lateral = (s, 1e-3 * np.cumsum(rng.normal(size=s.size)) * spacing**0.5)
+    sections = scenario_from_text(SCENARIO).track
+    track = Track.from_sections(sections, lateral=lateral, irregularity_interpolation="cubic")
+    table = track.table(margin=12.33)  # off the file's grid and off the 5 cm lattice
+    x = np.linspace(-9.0, 69.0, 1601)
+    spline = CubicSpline(*lateral, bc_type="natural")
+    got = _kernel(table, x)
+    # round-off of the Hermite form (1e-12 of the values' 1e-3 m scale and of the slopes')
+    np.testing.assert_allclose(got[:, 0], spline(x), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got[:, 1], spline(x, 1), rtol=0, atol=1e-11)
+
+
+def test_an_irregularity_derivative_beyond_the_second_is_refused():
+    with pytest.raises(ValueError, match="derivative must be 0, 1 or 2"):
+        _track("linear").lateral_irregularity(1.0, derivative=3)

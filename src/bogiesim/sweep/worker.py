@@ -99,29 +99,50 @@ def _scenarios(kind: str, texts: Sequence[str]) -> list:
 def kernel_key(scenario) -> tuple[str, ...]:
     """What chooses the compiled versions of a scenario's kernels: its kind, its
     normal-contact model (the tables' type, ``bogiesim._numba.choose_by_tables``) and, for a
-    run, its integrator's kernel (:func:`integrator_kernel`'s name; BS23 and DOPRI5 share
-    one, scipy's methods have none)."""
+    run, the module of its integrator's block loop (:func:`integrator_kernel`: BS23 and
+    DOPRI5 share one; ``scipy`` for scipy's methods, which have none)."""
     if scenario.type == "flange_climb":
         return (scenario.type, scenario.contact.normal)
-    from bogiesim.simulation.simulate import COMPILED_METHODS, RKC, ROSW
+    loop = integrator_kernel(scenario.run.solver.method)
+    return (scenario.type, scenario.contact.normal, "scipy" if loop is None else loop.__module__)
 
-    method = scenario.run.solver.method
-    loop = (
-        method
-        if method in (RKC, ROSW)
-        else "BS23/DOPRI5"
-        if method in COMPILED_METHODS
-        else "scipy"
-    )
-    return (scenario.type, scenario.contact.normal, loop)
+
+#: the track of a warm-up's stand-in for a run (:func:`warm_up_scenario`) [m]
+WARM_UP_TRACK_M = 100.0
+
+
+def warm_up_scenario(scenario):
+    """A stand-in for ``scenario`` that calls the same compiled versions (the same vehicle,
+    wheels, contact and solver: the kernels' argument types) on a short tangent without
+    irregularities, so that building its model costs no spectrum realisation and no file
+    (measured: 2.15 s against 0.04 s for vehicle_straight_irregular; the kernels' argument
+    types are the same, a test holds it). A flange-climb scenario is its own stand-in."""
+    import dataclasses
+
+    from bogiesim.scenario import IrregularitySettings, TangentSection, scenario_from_text
+
+    if scenario.type == "flange_climb":
+        return scenario
+    run = dataclasses.replace(
+        scenario.run, start_distance=min(scenario.run.start_distance, WARM_UP_TRACK_M / 2),
+        distance=1.0, duration=None,
+    )  # fmt: skip
+    short = dataclasses.replace(
+        scenario, track=(TangentSection(length=WARM_UP_TRACK_M),),
+        irregularities=IrregularitySettings(), run=run,
+    )  # fmt: skip
+    return scenario_from_text(short.to_yaml())
 
 
 def kernel_variants(scenarios) -> tuple[str, ...]:
-    """The YAML texts of one scenario of each :func:`kernel_key` among ``scenarios`` (a
-    sweep's cases), in their order: what a warm-up needs to cover them all."""
+    """The YAML texts of a stand-in (:func:`warm_up_scenario`) of one scenario of each
+    :func:`kernel_key` among ``scenarios`` (a sweep's cases), in their order: what a warm-up
+    needs to cover them all."""
     seen: dict[tuple, str] = {}
     for sc in scenarios:
-        seen.setdefault(kernel_key(sc), sc.to_yaml())
+        key = kernel_key(sc)
+        if key not in seen:
+            seen[key] = warm_up_scenario(sc).to_yaml()
     return tuple(seen.values())
 
 

@@ -317,6 +317,8 @@ class Track:
         return self._irregularity("vertical", s, derivative)
 
     def _irregularity(self, direction: str, s, derivative: int = 0) -> np.ndarray:
+        if derivative not in (0, 1, 2):
+            raise ValueError(f"derivative must be 0, 1 or 2, got {derivative!r}")
         s = np.asarray(s, dtype=float)
         data = self.irregularity_data(direction)
         if data is None:
@@ -340,12 +342,19 @@ class Track:
         return self._splines[direction]
 
     def _sample_grid_start(self, start: float, ds: float) -> float:
-        """The irregularity samples' grid point at or before ``start`` [m] if the samples
-        (the lateral ones, else the vertical) are uniform with spacing ``ds``; else
-        ``start``."""
+        """The grid point at or before ``start`` [m] of a grid of spacing ``ds`` through the
+        irregularity samples (the lateral ones, else the vertical) if they are uniform with a
+        spacing of a whole number of ``ds`` (a spectrum's realisation at ``ds``, a file
+        measured at 0.25 m); else ``start``. On such a grid every table cell lies within one
+        sample interval, where the spline is one cubic, which the kernel's Hermite
+        interpolant of its values and slopes then reproduces exactly."""
         for data in (self._lateral, self._vertical):
             if data is not None and data[0].size > 1:
-                if np.allclose(np.diff(data[0]), ds, rtol=1e-9, atol=0.0):
+                spacing = np.diff(data[0])
+                ratio = float(spacing[0]) / ds
+                whole = round(ratio)
+                uniform = np.allclose(spacing, spacing[0], rtol=1e-9, atol=0.0)
+                if uniform and whole >= 1 and abs(ratio - whole) <= 1e-9 * whole:
                     first = float(data[0][0])
                     return first + ds * math.floor((start - first) / ds + 1e-9)
                 return start
@@ -356,10 +365,12 @@ class Track:
 
         The irregularities are sampled with their slopes. With ``cubic`` the grid starts at
         the samples' grid point at or before ``-margin`` when the samples are uniform with
-        spacing ``ds`` (a spectrum's realisation), so that the kernel's cubic Hermite
-        interpolant on values and slopes is the spline itself (C²); on samples of another
-        spacing it is a C¹ interpolant of the spline (error O(ds⁴)). With ``linear`` the
-        grid starts at ``-margin``.
+        spacing ``ds`` or a whole multiple of it (a spectrum's realisation; a file measured
+        at 0.25 m), so that the kernel's cubic Hermite interpolant on values and slopes is
+        the spline itself (C²); on samples of another spacing it is a C¹ interpolant of the
+        spline's values and slopes at the grid points (error O(ds⁴) in the spline's smooth
+        parts). With ``linear`` the grid starts at ``-margin``. Both resample the
+        irregularity at ``ds``: detail of samples finer than ``ds`` is not kept.
 
         Parameters
         ----------
