@@ -337,6 +337,13 @@ def test_straight_track_and_linearisation_are_checked():
     )
     with pytest.raises(st.StabilityError, match=r"track\[0\] is a curve"):
         st.check_straight(curve)
+    # a spectrum's realisation is an irregular track as much as a file is
+    rough = scenario_from_text(
+        "type: run\ntrack:\n  - {type: tangent, length_m: 100}\n"
+        "irregularities: {spectrum: erri_b176_low, seed: 1}\n"
+    )
+    with pytest.raises(st.StabilityError, match="stability needs perfect track"):
+        st.check_straight(rough)
     with pytest.raises(st.StabilityError, match="linearisation 'secant' unknown"):
         st.describe("secant")
     with pytest.raises(st.StabilityError, match="needs a directory"):

@@ -123,10 +123,11 @@ def check_straight(scenario) -> None:
                 ": stability needs straight track (tangent sections only)"
             )
     irr = scenario.irregularities
-    if (irr.lateral is not None or irr.vertical is not None) and irr.scale != 0.0:
+    given = irr.lateral is not None or irr.vertical is not None or irr.spectrum is not None
+    if given and irr.scale != 0.0:
         raise StabilityError(
             f"{where}irregularities: stability needs perfect track (remove the irregularity "
-            "files or set irregularities.scale: 0)"
+            "files and spectrum, or set irregularities.scale: 0)"
         )
 
 
