@@ -27,8 +27,9 @@ The method, error estimate, step control and spectral-radius estimate of the RKC
   1.2, and ``st[ST_RHO_UNCONVERGED]`` counts it: with dominant eigenvalues of equal
   modulus (a complex pair) the direction turns from iteration to iteration and the
   estimates σ_k = ‖J v_k‖/‖v_k‖ oscillate, but their product is ‖J^k v_0‖/‖v_0‖ ~ |λ|^k,
-  so their geometric mean tends to |λ| and the largest bounds it from above: more stages
-  than needed, not fewer (the last one, rkc.f's, may lie far below |λ|);
+  so their geometric mean tends to |λ| and the largest is at least that mean: in practice
+  an overestimate, so more stages than needed, not fewer (with a non-normal Jacobian up to
+  ~10 times: tests/test_rkc.py); the last one, rkc.f's, may lie far below |λ|;
 - error estimate (1/15)[12(y_n - y_{n+1}) + 6h(F_n + F_{n+1})] in Hairer's RMS norm with
   ``atol + max(|y_n|, |y_{n+1}|) rtol`` (as DOPRI5 and BS23); accepted when ≤ 1;
 - step control (rkc.f): after an accepted step h times
