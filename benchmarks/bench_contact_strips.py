@@ -20,6 +20,12 @@
   ``wheel_contact`` and, as the difference, the pieces' assembly; µs per wheel;
 - the rhs kernel of every normal model in a compiled loop over the recorded curve states
   (those of the strip-kernel section), µs per call and the ratios to Hertz;
+- **the strip scan by class** (issue 12, search coherence; :func:`scan_profile`) on the curve's
+  wheel poses and on those of a DOPRI5 run of straight_disturbance: per wheel, the gaps the
+  coarse, half and cell tests evaluate, the strips they reject, the strips evaluated without
+  overlap and those in overlap; the µs per wheel of strip_geometry, of the strips in overlap
+  alone (the floor of any exact method) and of the cheapest conceivable coherence skip (a
+  perfect, free bound: :func:`_perfect_coherence`), against the rhs kernel on the same states;
 - **elastic_strips' coupled solve** on the same wheel poses: strips, groups and Newton
   iterations per wheel, the solve (with strip_geometry) from the local model's loads (the
   default start) and from the earlier line-contact start, and how far the two solutions differ;
@@ -39,6 +45,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -50,17 +57,25 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from bogiesim._numba import jit
+from bogiesim._numba import jit, jit_inline
 from bogiesim.contact import _wheel_contact_kernel as W
 from bogiesim.contact import fields as fc
 from bogiesim.contact._kalker_kernel import kalker_coefficients
+from bogiesim.contact._search_kernel import _pose_terms, _strip_gap
 from bogiesim.contact._strips_kernel import (
+    _CELL_TEST_M,
     _MAXIT,
+    COARSE,
+    GAP_CURVATURE,
     MAXSTRIPS,
+    MAXSUB,
     NS,
     S_Q,
     S_W,
     TAPER_D1,
+    _no_overlap,
+    _strip_row,
+    _subdivisions,
     solve_strips,
     solve_strips_line_start,
     strip_geometry,
@@ -71,6 +86,7 @@ from bogiesim.contact.kalker import kalker_table
 from bogiesim.contact.parameters import NORMAL_MODELS, contact_parameters
 from bogiesim.contact.tables import contact_tables
 from bogiesim.contact.wheel import position_for_load, rigid_position
+from bogiesim.profiles._profile_kernel import profile_eval
 from bogiesim.simulation import _rhs_kernel as K
 
 RESULT = "contact_strips"
@@ -362,6 +378,287 @@ def rhs_on_curve(sc_states, quick: bool) -> tuple[list[dict], dict]:
     return rows, {"states": len(ts), "times_us": times}
 
 
+# ------------------------------------ the strip scan by class, and what coherence could save
+#: columns of the scan counts (scan_counts)
+SCAN_CLASSES = ("coarse node gaps", "strips in coarse-rejected intervals", "middle node gaps",
+                "strips in rejected halves", "flange cell end gaps", "strips in rejected cells",
+                "strips evaluated, no overlap", "strips in overlap")  # fmt: skip
+
+
+@jit_inline
+def _cell_strips(wheel, sc_, ds0, wfine):
+    """Strips of the cell starting at ``sc_`` (as _scan_strips cuts it)."""
+    dFm = profile_eval(wheel.x0, wheel.dx, wheel.f, wheel.df, wheel.ddf, sc_ + 0.5 * ds0)[1]
+    return _subdivisions(dFm, ds0, wfine)
+
+
+@jit
+def scan_counts(wheel, rail, wr, y_ws, z_ws, roll, yaw, ds0, wfine, c, strips):
+    """_scan_strips (with its tests) counting what it does, class by class (SCAN_CLASSES, into
+    ``c``); the (s, h) of every strip in overlap into ``strips``; returns their number. A copy
+    that counts: :func:`scan_profile` checks that it finds strip_geometry's strips."""
+    cr, sr, cy, sy, rho, sa, ca = _pose_terms(roll, yaw)
+    side = wr[fc.WR_SIDE]
+    rail_end = rail.x0 + (rail.f.size - 1) * rail.dx
+    s_mid = wr[fc.WR_YRAIL] - wr[fc.WR_D] - side * y_ws
+    margin = 0.003 + abs(wr[fc.WR_R0] * roll)
+    s_lo = max(wr[fc.WR_SLO], s_mid + rail.x0 - margin)
+    s_hi = min(wr[fc.WR_SHI], s_mid + rail_end + margin)
+    x0, big, half, s_split = wheel.x0, COARSE * ds0, COARSE // 2, wr[fc.WR_SSPLIT]
+    n = 0
+    gb, dFb = 0.0, 0.0
+    k0 = int(math.floor((s_lo - x0) / big))
+    for kb in range(k0, int(math.ceil((s_hi - x0) / big))):
+        sa_ = x0 + kb * big
+        if kb == k0:
+            ev = _strip_gap(wheel, rail, wr, sa_, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+            ga, dFa = ev[0], ev[2]
+            c[0] += 1
+        else:
+            ga, dFa = gb, dFb
+        ev = _strip_gap(wheel, rail, wr, sa_ + big, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+        gb, dFb = ev[0], ev[2]
+        c[0] += 1
+        slope = max(abs(dFa), abs(dFb))
+        w = 1.0 + slope * slope
+        if min(ga, gb) > 0.125 * GAP_CURVATURE * w * math.sqrt(w) * big * big:
+            for kc in range(COARSE):
+                c[1] += _cell_strips(wheel, sa_ + kc * ds0, ds0, wfine)
+            continue
+        ev = _strip_gap(wheel, rail, wr, sa_ + half * ds0, y_ws, z_ws, cr, sr, cy, sy, rho, sa, ca)
+        gm, dFmid = ev[0], ev[2]
+        c[2] += 1
+        for kh in range(2):
+            gl, dFl = (ga, dFa) if kh == 0 else (gm, dFmid)
+            gr_h, dFr_h = (gm, dFmid) if kh == 0 else (gb, dFb)
+            if _no_overlap(gl, gr_h, max(abs(dFl), abs(dFr_h)), half * ds0):
+                for kc in range(kh * half, (kh + 1) * half):
+                    c[3] += _cell_strips(wheel, sa_ + kc * ds0, ds0, wfine)
+                continue
+            have_left = True
+            for kc in range(kh * half, (kh + 1) * half):
+                sc_ = sa_ + kc * ds0
+                dFm = profile_eval(wheel.x0, wheel.dx, wheel.f, wheel.df, wheel.ddf,
+                                   sc_ + 0.5 * ds0)[1]  # fmt: skip
+                m = _subdivisions(dFm, ds0, wfine)
+                h = ds0 / m
+                if m >= _CELL_TEST_M and sc_ + ds0 <= s_split:
+                    if not have_left:
+                        ev = _strip_gap(wheel, rail, wr, sc_, y_ws, z_ws, cr, sr, cy, sy, rho,
+                                        sa, ca)  # fmt: skip
+                        gl, dFl = ev[0], ev[2]
+                        c[4] += 1
+                    if kc == (kh + 1) * half - 1:
+                        gr, dFr = gr_h, dFr_h
+                    else:
+                        ev = _strip_gap(wheel, rail, wr, sc_ + ds0, y_ws, z_ws, cr, sr, cy, sy,
+                                        rho, sa, ca)  # fmt: skip
+                        gr, dFr = ev[0], ev[2]
+                        c[4] += 1
+                    skip = _no_overlap(gl, gr, max(abs(dFl), abs(dFr), abs(dFm)), ds0)
+                    gl, dFl, have_left = gr, dFr, True
+                    if skip:
+                        c[5] += m
+                        continue
+                else:
+                    have_left = False
+                for i in range(m):
+                    s = sc_ + (i + 0.5) * h
+                    if _strip_gap(wheel, rail, wr, s, y_ws, z_ws, cr, sr, cy, sy, rho, sa,
+                                  ca)[0] >= 0.0:  # fmt: skip
+                        c[6] += 1
+                        continue
+                    c[7] += 1
+                    if n < MAXSTRIPS:
+                        strips[n, 0], strips[n, 1] = s, h
+                        n += 1
+    return n
+
+
+@jit
+def _scan_geometry(poses, sides, wheel, rail, wr, ds0, wfine, tab, rows):
+    """strip_geometry at every pose (the scan as the kernel runs it)."""
+    acc = 0
+    for i in range(poses.shape[0]):
+        p = poses[i]
+        acc += strip_geometry(wheel, rail, wr[sides[i]], p[1], p[2], p[3], p[4], ds0, wfine,
+                              tab, rows)[0]  # fmt: skip
+    return acc
+
+
+@jit
+def _known_strips(poses, sides, wheel, rail, wr, tab, rows, strips, nstrips, with_rows):
+    """Only the strips known to overlap at each pose: their gaps and (``with_rows``) their
+    rows. With rows, the part of the scan no exact method can skip."""
+    acc = 0.0
+    for i in range(poses.shape[0]):
+        p, w = poses[i], wr[sides[i]]
+        cr, sr, cy, sy, rho, sa, ca = _pose_terms(p[3], p[4])
+        for k in range(nstrips[i]):
+            s = strips[i, k, 0]
+            ev = _strip_gap(wheel, rail, w, s, p[1], p[2], cr, sr, cy, sy, rho, sa, ca)
+            acc += ev[0]
+            if with_rows:
+                _strip_row(wheel, rail, w, s, strips[i, k, 1], (*ev, p[1]), cr, sr, cy, sy,
+                           tab, rows, k)  # fmt: skip
+    return acc
+
+
+@jit
+def _grid_gaps(poses, sides, wheel, rail, wr, ds0, cells, gaps):
+    """The gap of every strip of the wheel's grid (index cell * MAXSUB + i) at every pose."""
+    for j in range(poses.shape[0]):
+        p, w = poses[j], wr[sides[j]]
+        cr, sr, cy, sy, rho, sa, ca = _pose_terms(p[3], p[4])
+        for c in range(cells.size):
+            h = ds0 / cells[c]
+            for i in range(cells[c]):
+                s = wheel.x0 + c * ds0 + (i + 0.5) * h
+                gaps[j, c * MAXSUB + i] = _strip_gap(wheel, rail, w, s, p[1], p[2], cr, sr, cy,
+                                                     sy, rho, sa, ca)[0]  # fmt: skip
+
+
+@jit
+def _perfect_coherence(poses, sides, wheel, rail, wr, ds0, cells, gaps, bound, tab, rows,
+                       store):  # fmt: skip
+    """The cheapest a coherence skip could be: every strip of the scan range looked up in a
+    cache holding its exact gap at this very pose (a perfect bound, free), only those with a
+    gap <= ``bound`` evaluated (their gap stored back, as a cache would), their rows filled
+    where they overlap. What remains is the range, the look-ups and the strips near or in
+    overlap."""
+    acc = 0
+    for j in range(poses.shape[0]):
+        p, w = poses[j], wr[sides[j]]
+        cr, sr, cy, sy, rho, sa, ca = _pose_terms(p[3], p[4])
+        rail_end = rail.x0 + (rail.f.size - 1) * rail.dx
+        s_mid = w[fc.WR_YRAIL] - w[fc.WR_D] - w[fc.WR_SIDE] * p[1]
+        margin = 0.003 + abs(w[fc.WR_R0] * p[3])
+        s_lo = max(w[fc.WR_SLO], s_mid + rail.x0 - margin)
+        s_hi = min(w[fc.WR_SHI], s_mid + rail_end + margin)
+        c0 = max(0, int(math.floor((s_lo - wheel.x0) / ds0)))
+        c1 = min(cells.size, int(math.ceil((s_hi - wheel.x0) / ds0)))
+        n = 0
+        for c in range(c0, c1):
+            h = ds0 / cells[c]
+            for i in range(cells[c]):
+                if gaps[j, c * MAXSUB + i] > bound:
+                    continue
+                s = wheel.x0 + c * ds0 + (i + 0.5) * h
+                ev = _strip_gap(wheel, rail, w, s, p[1], p[2], cr, sr, cy, sy, rho, sa, ca)
+                store[c * MAXSUB + i] = ev[0]
+                if ev[0] < 0.0:
+                    _strip_row(wheel, rail, w, s, h, (*ev, p[1]), cr, sr, cy, sy, tab, rows, n)
+                    n += 1
+        acc += n
+    return acc
+
+
+def straight_states(quick: bool):
+    """(model, [(t, y)], poses, sides) of a DOPRI5 run of straight_disturbance (quick: 0.1 s)."""
+    import bench_integrator as bi
+
+    from bogiesim.scenario import load_scenario
+    from bogiesim.simulation.model import build_model, initial_state
+    from bogiesim.simulation.simulate import end_time, simulate
+
+    sc = load_scenario(ROOT / "scenarios" / "straight_disturbance.yaml")
+    model = build_model(sc)
+    y0 = initial_state(model, sc.run.initial, start=sc.run.initial.start)
+    t_end = 0.1 if quick else end_time(model, sc.run.end_time(model.track.length))
+    samples = []
+    simulate(model, y0, t_end, method="DOPRI5", on_sample=samples.append)
+    states = [(e.t, e.y) for e in samples]
+    poses, sides = [], []
+    for t, y in states:
+        for p in bi.wheel_poses(model, t, y):
+            sides.append(p[0])
+            poses.append(p[1:])
+    return model, states, np.array(poses), np.array(sides, dtype=np.int64)
+
+
+def scan_profile(label, model, states, poses, sides, quick: bool) -> tuple[list[dict], dict]:
+    """The strip scan by class on a run's wheel poses (issue 12, search coherence): per
+    wheel, the gaps the coarse, half and cell tests evaluate and the strips they reject, the
+    strips evaluated without overlap, those in overlap; CPU time per wheel of strip_geometry,
+    of the strips in overlap alone (the floor of any exact method), of a gap evaluation, and
+    of the perfect coherence skip (:func:`_perfect_coherence`, bounds 0, 20 and 100 µm); and
+    the rhs kernel per call on the run's states, to put the savings against."""
+    poses, sides = poses[:: 8 if quick else 1], sides[:: 8 if quick else 1]
+    m = len(poses)
+    cpar = model.par[K.P_CONTACT : K.P_CONTACT + fc.NCP]
+    ds0, wfine = cpar[fc.CP_STRIP_DS0], cpar[fc.CP_STRIP_WFINE]
+    geo = (model.wheel, model.rail, model.wr)
+    counts = np.zeros((m, len(SCAN_CLASSES)), np.int64)
+    strips, nstrips = np.zeros((m, MAXSTRIPS, 2)), np.zeros(m, np.int64)
+    rows = np.zeros((MAXSTRIPS, NS))
+    for i in range(m):
+        p, w = poses[i], model.wr[sides[i]]
+        nstrips[i] = scan_counts(*geo[:2], w, p[1], p[2], p[3], p[4], ds0, wfine, counts[i],
+                                 strips[i])  # fmt: skip
+        n = strip_geometry(*geo[:2], w, p[1], p[2], p[3], p[4], ds0, wfine, model.htable, rows)[0]
+        if n != nstrips[i] or not np.array_equal(rows[:n, fc.F_S], strips[i, :n, 0]):
+            raise RuntimeError("scan_counts no longer follows _scan_strips: update the copy")
+    last = model.wheel.x0 + (model.wheel.f.size - 1) * model.wheel.dx
+    ncell = int((last - model.wheel.x0) / ds0)
+    cells = np.array([_cell_strips(model.wheel, model.wheel.x0 + c * ds0, ds0, wfine)
+                      for c in range(ncell)], dtype=np.int64)  # fmt: skip
+    gaps = np.full((m, ncell * MAXSUB), np.inf)
+    _grid_gaps(poses, sides, *geo, ds0, cells, gaps)
+    store = np.empty(ncell * MAXSUB)
+    bounds = (0.0, 2e-5, 1e-4)
+    timed = {
+        "strip_geometry": (
+            lambda: _scan_geometry(poses, sides, *geo, ds0, wfine, model.htable, rows),
+            m,
+        ),  # fmt: skip
+        "strips in overlap alone": (
+            lambda: _known_strips(poses, sides, *geo, model.htable, rows, strips, nstrips, True),
+            m,
+        ),  # fmt: skip
+        "one gap evaluation": (
+            lambda: _known_strips(poses, sides, *geo, model.htable, rows, strips, nstrips, False),
+            max(1, int(nstrips.sum())),
+        ),  # fmt: skip
+    }
+    for b in bounds:
+        timed[f"perfect coherence skip, bound {b * 1e6:g} um"] = (
+            lambda b=b: _perfect_coherence(poses, sides, *geo, ds0, cells, gaps, b, model.htable,
+                                           rows, store), m)  # fmt: skip
+    ts = np.array([t for t, _ in states])
+    ys = np.array([y for _, y in states])
+    rec, dydt, args = model.new_records(), np.empty(ys.shape[1]), model.kernel_args()
+    timed["rhs kernel"] = (lambda: _kernel_loop(ts, ys, dydt, *rec, args), len(ts))
+    for f, _n in timed.values():
+        f()  # compiled before timing
+    times = {k: [] for k in timed}
+    for _ in range(2 if quick else 9):
+        for k, (f, n) in timed.items():  # interleaved
+            t0 = time.thread_time()
+            f()
+            times[k].append((time.thread_time() - t0) / n * 1e6)
+    mean = counts.mean(axis=0)
+    per_class = dict(zip(SCAN_CLASSES, mean.tolist(), strict=True))
+    rows_out = [{"name": f"scan {label}: {c} per wheel", "value": v, "unit": "-", "goal": "",
+                 "met": None} for c, v in per_class.items()]  # fmt: skip
+    for k, v in times.items():
+        unit = "us/call" if k == "rhs kernel" else "us/eval" if k == "one gap evaluation" else (
+            "us/wheel")  # fmt: skip
+        rows_out += _summary({k: v}, f"scan {label}", unit)
+    wheels = m / max(1, len(ts))
+    geom, kern = min(times["strip_geometry"]), min(times["rhs kernel"])
+    for k in ["strips in overlap alone"] + [f"perfect coherence skip, bound {b * 1e6:g} um"
+                                            for b in bounds]:  # fmt: skip
+        saving = (geom - min(times[k])) * wheels / kern
+        rows_out.append({"name": f"scan {label}: at most saved by '{k}' / rhs kernel (mins)",
+                         "value": saving, "unit": "-", "goal": "", "met": None})  # fmt: skip
+    meta = {"poses": m, "states": len(ts), "counts_mean": per_class,
+            "counts_max": dict(zip(SCAN_CLASSES, counts.max(axis=0).tolist(), strict=True)),
+            "evaluated_within_bound": {f"{b:g}": float((gaps <= b).sum(axis=1).mean())
+                                       for b in bounds},
+            "times_us": times}  # fmt: skip
+    return rows_out, meta
+
+
 # --------------------------------------------------- elastic_strips' solve on the curve poses
 @jit
 def _elastic_solves(poses, sides, wheel, rail, wr, ds0, wfine, estar, tab, R, NN, IT, start):
@@ -602,18 +899,30 @@ def run(quick: bool = False) -> dict:
     model, states, poses, sides = curve_states(quick)
     part_rows, part_meta = strip_parts(model, poses, sides, quick)
     curve_rows, curve_meta = rhs_on_curve(states, quick)
+    scan_rows, scan_meta = scan_profile("curve_R250", model, states, poses, sides, quick)
+    straight = straight_states(quick)
+    s_rows, s_meta = scan_profile("straight_disturbance", *straight, quick)
     solve_rows, solve_meta = elastic_solve(model, poses, sides, quick)
     ab_rows, ab_meta = before_after(states, poses, sides, quick)
     return {
         "title": "normal-contact models: per wheel (65 kN), per curve_R250 rhs call, the strip "
         "kernel by part, before/after issue 12's strip work; one core",
-        "results": wheel_rows + rhs_rows + part_rows + curve_rows + solve_rows + ab_rows,
+        "results": wheel_rows
+        + rhs_rows
+        + part_rows
+        + curve_rows
+        + scan_rows
+        + s_rows
+        + solve_rows
+        + ab_rows,
         "meta": {
             **meta,
             "wheel_times_us": wheel_meta,
             "wheel_repeats": 2 if quick else 5,
             "strip_parts": part_meta,
             "rhs_on_curve": curve_meta,
+            "scan_curve_R250": scan_meta,
+            "scan_straight_disturbance": s_meta,
             "elastic_solve": solve_meta,
             "before_after": ab_meta,
         },
