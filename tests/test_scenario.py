@@ -179,7 +179,7 @@ def test_step_control_defaults_to_the_methods_own(tmp_path):
 def test_pi_control_with_a_scipy_method_is_refused(tmp_path):
     err = error_of(write(tmp_path, "run:\n  solver: {method: RK45, step_control: pi}\n"))
     assert err.key == "run.solver.step_control" and err.line == 2
-    assert "compiled methods (BS23, DOPRI5, ROS34PW2)" in str(err)
+    assert "compiled methods (BS23, DOPRI5, ROS34PW2, ROS34PW2T)" in str(err)
 
 
 # --------------------------------------------------------------------------- bad input

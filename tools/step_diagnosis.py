@@ -157,7 +157,13 @@ def forward_jacobian(fun, t, y, f, steps):
     return jac
 
 
-def rosw_step(fun, t, y, f, h, jac):
+#: the time step of the forward difference of df/dt [s] (--time-derivative): 0.3 mm of
+#: travel at 100 km/h, a track-height change of ~1e-6 m through a 1e-3 irregularity slope,
+#: the size of the Jacobian's position steps (``state_steps``)
+ROSW_TIME_STEP = 1e-5
+
+
+def rosw_step(fun, t, y, f, h, jac, ft=None, filtered=False):
     """One ROS34PW2 step: (I - h gamma J) k_i = h f(t + a_i h, y + sum a_ij k_j)
     + h J sum g_ij k_j; the t-derivative is left out (a W-method keeps its order with any
     J, here that of the system with t as a state). Returns y_new, the error vector and the
@@ -167,14 +173,22 @@ def rosw_step(fun, t, y, f, h, jac):
     lu = lu_factor(np.eye(y.size) - h * ROSW_GAMMA * jac)
     k = np.zeros((4, y.size))
     a_t = ROSW_ALPHA.sum(axis=1)
+    g_t = ROSW_COUPLING.sum(axis=1) + ROSW_GAMMA  # gamma_i, Hairer & Wanner IV.7 (7.4a)
     for i in range(4):
         fi = f if i == 0 else fun(t + a_t[i] * h, y + ROSW_ALPHA[i, :i] @ k[:i])
-        k[i] = lu_solve(lu, h * fi + h * (jac @ (ROSW_COUPLING[i, :i] @ k[:i])))
-    return y + ROSW_B @ k, (ROSW_B - ROSW_BHAT) @ k, 3
+        rhs = h * fi + h * (jac @ (ROSW_COUPLING[i, :i] @ k[:i]))
+        if ft is not None:
+            rhs += g_t[i] * h * h * ft
+        k[i] = lu_solve(lu, rhs)
+    err = (ROSW_B - ROSW_BHAT) @ k
+    if filtered:  # Shampine's / Radau5's filter (I - h gamma J)^-1 err
+        err = lu_solve(lu, err)
+    return y + ROSW_B @ k, err, 3
 
 
 def rosw_replay(
-    model, y0, t_end, rtol, atol, refresh=100, samples=None, flange=True, reject_age=10**9
+    model, y0, t_end, rtol, atol, refresh=100, samples=None, flange=True, reject_age=10**9,
+    time_derivative=False, filtered=False, adapt_order=False,
 ):
     """Every attempted ROS34PW2 step with the compiled methods' RMS norm and PI control
     (k = 3: the embedded order is 2); the forward-difference Jacobian (``state_steps``)
@@ -190,12 +204,19 @@ def rosw_replay(
     jac = forward_jacobian(fun, t, y, f, steps)
     count = {"rhs": 2 + y.size, "jac": 1, "lu": 0}
     age, err_old, attempts, out, i_s = 0, 1e-4, [], [], 0
+    lagged = np.zeros(y.size)
     samples = np.asarray([] if samples is None else samples)
     while t < t_end:
-        rejected = False
+        rejected, h_prev, err_prev = False, 0.0, 0.0
+        ft = None
+        if time_derivative == "lagged":  # df/dt from the last step, no call
+            ft = lagged
+        elif time_derivative:  # df/dt by a forward difference, once per step
+            ft = (fun(t + ROSW_TIME_STEP, y) - f) / ROSW_TIME_STEP
+            count["rhs"] += 1
         while True:
             h = min(t + h_abs, t_end) - t
-            y_new, evec, calls = rosw_step(fun, t, y, f, h, jac)
+            y_new, evec, calls = rosw_step(fun, t, y, f, h, jac, ft, filtered)
             count["rhs"] += calls
             count["lu"] += 1
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
@@ -216,7 +237,14 @@ def rosw_replay(
                 err_old = max(err, 1e-4)
                 h_abs = h * factor
                 break
-            h_abs = h * max(0.2, 0.9 * err ** (-1 / 3))
+            exponent = -1 / 3
+            if rejected and adapt_order and err_prev > err:
+                # the observed order of the last two rejected attempts: ~1 where the step
+                # straddles a jump of f (err ~ h |df|), 3 where it is smooth
+                order = np.log(err_prev / err) / np.log(h_prev / h)
+                exponent = -1 / min(3.0, max(1.0, order))
+            h_abs = h * max(0.2, 0.9 * err**exponent)
+            h_prev, err_prev = h, err
             rejected = True
             if age >= reject_age:
                 jac = forward_jacobian(fun, t, y, f, steps)
@@ -231,6 +259,9 @@ def rosw_replay(
             h01, h11 = -2 * x**3 + 3 * x**2, x**3 - x**2
             out.append(h00 * y + h10 * h * f + h01 * y_new + h11 * h * f_new)
             i_s += 1
+        # the W-matrix's t-column: any value keeps the order; this one is f's change over
+        # the step not explained by J (y' = f(t, y): df = J dy + f_t dt)
+        lagged = (f_new - f - jac @ (y_new - y)) / h
         t, y, f = t + h, y_new, f_new
         age += 1
         if age >= refresh:
@@ -414,6 +445,15 @@ def main():
         default=10**9,
         help="ROS34PW2: a rejection refreshes a Jacobian this many steps old (default never)",
     )
+    ap.add_argument("--time-derivative", nargs="?", const="difference", default=None,
+                    choices=("difference", "lagged"),
+                    help="ROS34PW2: with df/dt, a forward difference per step or the "
+                    "last step's (f_new - f - J (y_new - y)) / h")
+    ap.add_argument("--filtered", action="store_true",
+                    help="ROS34PW2: the error estimate filtered by (I - h gamma J)^-1")
+    ap.add_argument("--adapt-order", action="store_true",
+                    help="ROS34PW2: a second rejection in a row shrinks the step with the "
+                    "order observed over the two (1 at a jump of f)")
     ap.add_argument("--gate", action="store_true", help="ROS34PW2: issue 12's gate vs RK45")
     ap.add_argument(
         "--rate-atol",
@@ -446,8 +486,12 @@ def main():
         dt = sc.run.output_interval
         samples = np.arange(1, int(t_end / dt + 1e-9) + 1) * dt
         attempts, count, states = rosw_replay(model, y0, t_end, rtol, atol, args.refresh,
-                                              samples, reject_age=args.reject_age)  # fmt: skip
-        print(f"ROS34PW2, Jacobian every {args.refresh} steps and at rejections of one "
+                                              samples, reject_age=args.reject_age,
+                                              time_derivative=args.time_derivative,
+                                              filtered=args.filtered,
+                                              adapt_order=args.adapt_order)  # fmt: skip
+        print(f"ROS34PW2 (df/dt {args.time_derivative}, filtered {args.filtered}), "
+              f"Jacobian every {args.refresh} steps and at rejections of one "
               f"{args.reject_age} old: "
               f"rhs calls {count['rhs']} (Jacobians {count['jac']}: "
               f"{count['jac'] * y0.size} calls), LUs {count['lu']}; "

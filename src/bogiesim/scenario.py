@@ -459,14 +459,14 @@ class InitialConditions:
 
 #: the compiled integrators with the PI step control (bogiesim.simulation.simulate.COMPILED_METHODS)
 COMPILED_SOLVERS = ("BS23", "DOPRI5")
-#: every method that takes the PI control: those and the Rosenbrock-W ROS34PW2
+#: every method that takes the PI control: those and the Rosenbrock-W ROS34PW2 and ROS34PW2T
 #: (bogiesim.simulation.simulate.PI_METHODS)
-PI_SOLVERS = (*COMPILED_SOLVERS, "ROS34PW2")
+PI_SOLVERS = (*COMPILED_SOLVERS, "ROS34PW2", "ROS34PW2T")
 
 
 @dataclass(frozen=True)
 class SolverSettings:
-    """Integrator settings: a compiled method (BS23, DOPRI5, RKC, ROS34PW2) or a
+    """Integrator settings: a compiled method (BS23, DOPRI5, RKC, ROS34PW2, ROS34PW2T) or a
     scipy.integrate.solve_ivp method."""
 
     method: str = param(
@@ -476,6 +476,7 @@ class SolverSettings:
             "DOPRI5",
             "RKC",
             "ROS34PW2",
+            "ROS34PW2T",
             "RK45",
             "RK23",
             "DOP853",
@@ -487,7 +488,9 @@ class SolverSettings:
         "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's; RKC: compiled "
         "Runge-Kutta-Chebyshev (Sommeijer, Shampine & Verwer 1997), stages grown with the "
         "stiffness; ROS34PW2: compiled Rosenbrock-W method of order 3 (Rang & Angermann "
-        "2005), linearly implicit (all four held to RK45 by a test); the others scipy's solve_ivp "
+        "2005), linearly implicit; ROS34PW2T: the same with the W-matrix's time column (from "
+        "the last step) and a filtered error estimate (all five held to RK45 by a test); the "
+        "others scipy's solve_ivp "
         "(docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")
@@ -500,7 +503,7 @@ class SolverSettings:
         choices=("standard", "pi"),
         doc="step-size control: standard (scipy's), pi (Gustafsson's PI control, the compiled "
         "methods only: fewer rejected steps where stability limits the step); null: pi for "
-        "BS23 and ROS34PW2, standard for DOPRI5 (RK45's steps) and scipy's",
+        "BS23, ROS34PW2 and ROS34PW2T, standard for DOPRI5 (RK45's steps) and scipy's",
     )
 
     def _check(self, fail) -> None:

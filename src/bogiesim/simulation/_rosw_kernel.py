@@ -12,8 +12,13 @@ Per step, with W = I - h γ J (Hairer & Wanner, "Solving ODEs II", 2nd ed. 1996,
 - (I/(h γ) - J) u_i = f(t + α_i h, y + Σ_j a_ij u_j) + Σ_j (c_ij / h) u_j, j < i, with
   u = Γ k, a = A Γ⁻¹, c = diag(1/γ) - Γ⁻¹ from the paper's α_ij (A), γ_ij (Γ, diagonal γ);
   y_new = y + Σ m_i u_i (m = bᵀ Γ⁻¹); the error estimate Σ (m_i - m̂_i) u_i (m̂ = b̂ᵀ Γ⁻¹).
-  The time derivative ∂f/∂t is left out: that is J of the system with t as a state, with a
-  zero column for t, a valid W-method matrix;
+  The time derivative ∂f/∂t is left out (``ctl[CTL_T_COLUMN]`` 0: ``ROS34PW2``): that is
+  J of the system with t as a state, with a zero column for t, a valid W-method matrix.
+  With ``ctl[CTL_T_COLUMN]`` 1 (``ROS34PW2T``) the t-column is the last step's
+  f_t ≈ (f_{n} - f_{n-1} - J (y_{n} - y_{n-1})) / h_{n-1} (no call; any t-column keeps
+  the order, and this one is the part of f's change over the step that J does not
+  explain, i.e. ∂f/∂t plus J's error along the motion), entering every stage as
+  + γ_i h f_t, γ_i = Σ_j γ_ij (Hairer & Wanner IV.7 (7.4a), (7.25));
 - J by forward differences (one call per state; the steps ``jac_steps`` of
   :func:`bogiesim.analysis.stability.state_steps`), at the start, after every
   ``ctl[CTL_REFRESH]`` accepted steps and at a rejection when it is at least
@@ -21,6 +26,9 @@ Per step, with W = I - h γ J (Hairer & Wanner, "Solving ODEs II", 2nd ed. 1996,
 - W's LU with partial pivoting (:func:`lu_factor`) at every attempt (h changes);
 - 4 right-hand-side calls per accepted step (3 stages; stage 1 is f(t, y), the last step's
   end value: FSAL) and 3 per rejected one;
+- with ``ctl[CTL_FILTER]`` 1 the error estimate is filtered, (I - h γ J)⁻¹ e (Shampine
+  1982; Hairer & Wanner IV.8 for Radau5): one more solve, the stiff components' share of
+  the estimate damped as the method damps them;
 - error norm, step control (scipy's ``standard`` or Gustafsson's ``pi``, exponent -1/3: the
   embedded order is 2) and limits as BS23's (:mod:`._dopri5_kernel`);
 - dense output: the cubic Hermite interpolant on (y_n, f_n, y_{n+1}, f_{n+1}) as RKC's
@@ -87,14 +95,16 @@ ERROR_ORDER = 2
 
 
 def transformed_tableau() -> tuple[np.ndarray, ...]:
-    """(a, c, stage times α_i, m, m - m̂) of the u-form (Hairer & Wanner IV.7 (7.25)):
-    a = A Γ⁻¹, c = diag(1/γ) - Γ⁻¹ (strictly lower), α_i = Σ_j α_ij, m = bᵀ Γ⁻¹."""
+    """(a, c, stage times α_i, m, m - m̂, γ_i) of the u-form (Hairer & Wanner IV.7 (7.25)):
+    a = A Γ⁻¹, c = diag(1/γ) - Γ⁻¹ (strictly lower), α_i = Σ_j α_ij, m = bᵀ Γ⁻¹,
+    γ_i = Σ_j γ_ij (the t-column's weights)."""
     inv = np.linalg.inv(COUPLING)
     a = ALPHA @ inv
     c = np.diag(1.0 / np.diag(COUPLING)) - inv
     return tuple(
         np.ascontiguousarray(x, dtype=np.float64)
-        for x in (np.tril(a, -1), np.tril(c, -1), ALPHA.sum(axis=1), B @ inv, (B - B_HAT) @ inv)
+        for x in (np.tril(a, -1), np.tril(c, -1), ALPHA.sum(axis=1), B @ inv, (B - B_HAT) @ inv,
+                  COUPLING.sum(axis=1))
     )
 
 
@@ -111,7 +121,9 @@ NST_ROSW = NST + 6
 CTL_PI = 0  # 0: scipy's control; 1: PI (Gustafsson 1991)
 CTL_REFRESH = 1  # accepted steps between two Jacobians
 CTL_REJECT_AGE = 2  # a rejection refreshes a Jacobian at least this many steps old
-NCTL_ROSW = 3
+CTL_T_COLUMN = 3  # 1: the W-matrix's t-column from the last step (ROS34PW2T); 0: none
+CTL_FILTER = 4  # 1: the error estimate filtered by (I - h γ J)⁻¹
+NCTL_ROSW = 5
 
 
 @jit
@@ -185,10 +197,11 @@ def _refresh_jacobian(st, t, y, f, jac, jac_steps, ytmp, ftmp, rec, args):
 
 
 @jit_inline
-def _rosw_step(t, y, f, h, jac, lu, piv, tab, u, y_new, e, ytmp, rec, args):
-    """One ROS34PW2 attempt from (t, y), f = f(t, y): the 3rd-order solution into ``y_new``,
-    the error estimate into ``e``, stages u (4, n). Returns False if W is singular."""
-    tab_a, tab_c, tab_t, tab_m, tab_e = tab
+def _rosw_step(t, y, f, ft, h, jac, lu, piv, tab, u, y_new, e, ytmp, rec, args):
+    """One ROS34PW2 attempt from (t, y), f = f(t, y), ``ft`` the W-matrix's t-column (zeros:
+    none): the 3rd-order solution into ``y_new``, the error estimate into ``e``, stages
+    u (4, n). Returns False if W is singular."""
+    tab_a, tab_c, tab_t, tab_m, tab_e, tab_g = tab
     n = y.shape[0]
     ns = tab_m.shape[0]
     diag = 1.0 / (h * GAMMA)
@@ -214,6 +227,8 @@ def _rosw_step(t, y, f, h, jac, lu, piv, tab, u, y_new, e, ytmp, rec, args):
                 for j in range(s):
                     acc += tab_c[s, j] * u[j, i]
                 u[s, i] += acc / h
+        for i in range(n):
+            u[s, i] += tab_g[s] * h * ft[i]
         lu_solve(lu, piv, u[s])
     for i in range(n):
         acc = 0.0
@@ -249,15 +264,17 @@ def advance(
     As :func:`bogiesim.simulation._dopri5_kernel.advance`, with ``st`` of length
     :data:`NST_ROSW` (``st[ST_NEW_JAC]`` 1 at the start), ``q`` (n, 3) the Hermite
     coefficients, ``jac``/``lu`` (n, n) the Jacobian and W's factors, ``piv`` (n,) int64,
-    ``u`` (4, n) the stages, ``work`` (5, n) scratch, ``jac_steps`` (n,) the difference
-    steps, ``tab`` :func:`transformed_tableau` and ``ctl`` (``CTL_*``).
+    ``u`` (4, n) the stages, ``work`` (6, n) scratch and in its last row the t-column (kept
+    over blocks; zeros at the start), ``jac_steps`` (n,) the difference steps, ``tab``
+    :func:`transformed_tableau` and ``ctl`` (``CTL_*``).
     """
     n = y.shape[0]
     pi = ctl[CTL_PI] != 0.0
     refresh, reject_age = ctl[CTL_REFRESH], ctl[CTL_REJECT_AGE]
     exponent = -1.0 / (ERROR_ORDER + 1)
     k_pi = ERROR_ORDER + 1.0
-    y_new, f_new, e, ytmp, ftmp = work[0], work[1], work[2], work[3], work[4]
+    y_new, f_new, e, ytmp, ftmp, ft = work[0], work[1], work[2], work[3], work[4], work[5]
+    t_column, filtered = ctl[CTL_T_COLUMN] != 0.0, ctl[CTL_FILTER] != 0.0
     cnt[0] = 0  # CNT_SAMPLES
     cnt[CNT_STEPS] = 0
     while True:
@@ -282,10 +299,15 @@ def advance(
                     t_new = t_bound
                 h = t_new - t
                 h_abs = abs(h)
-                regular = _rosw_step(t, y, f, h, jac, lu, piv, tab, u, y_new, e, ytmp, rec, args)
+                regular = _rosw_step(t, y, f, ft, h, jac, lu, piv, tab, u, y_new, e, ytmp, rec,
+                                     args)  # fmt: skip
                 st[ST_N_LU] += 1.0
                 if regular:  # the stages after the first were evaluated
                     st[ST_NFEV] += u.shape[0] - 1.0
+                    if filtered:  # (I - hγJ)⁻¹ e = W⁻¹ e / (hγ), W = I/(hγ) - J
+                        lu_solve(lu, piv, e)
+                        for i in range(n):
+                            e[i] /= h * GAMMA
                 err = _error_norm(e, y, y_new, rtol, atol) if regular else math.inf
                 if err < 1.0:
                     if err == 0.0:
@@ -309,6 +331,12 @@ def advance(
             # accept: f at the new point (the next step's first stage; its records in rec)
             _f(t_new, y_new, f_new, rec, args)
             st[ST_NFEV] += 1.0
+            if t_column:  # the next step's t-column: f's change that J does not explain
+                for i in range(n):
+                    acc = f_new[i] - f[i]
+                    for j in range(n):
+                        acc -= jac[i, j] * (y_new[j] - y[j])
+                    ft[i] = acc / h
             for i in range(n):
                 y_old[i] = y[i]
             _hermite(h, y_old, f, y_new, f_new, q)

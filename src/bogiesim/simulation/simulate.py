@@ -550,10 +550,16 @@ RKC = "RKC"
 #: the compiled Rosenbrock-W method ROS34PW2 (:mod:`._rosw_kernel`; Rang & Angermann 2005):
 #: linearly implicit, its steps limited by accuracy, not by the contact's stiff modes
 ROSW = "ROS34PW2"
+#: ROS34PW2 with the W-matrix's t-column from the last step (f's change that J does not
+#: explain) and the filtered error estimate (:mod:`._rosw_kernel`, ``CTL_T_COLUMN``,
+#: ``CTL_FILTER``): without the t-column the stiff rows' dependence on t (the track under
+#: the wheels) is missing from W and the steps are 2-4 times shorter on the irregular track
+#: and in the transition (docs/dynamics.md)
+ROSW_T = "ROS34PW2T"
 #: every compiled method's name
-COMPILED_NAMES = (*COMPILED_METHODS, RKC, ROSW)
+COMPILED_NAMES = (*COMPILED_METHODS, RKC, ROSW, ROSW_T)
 #: the methods that take either step control, ``standard`` or ``pi``
-PI_METHODS = (*COMPILED_METHODS, ROSW)
+PI_METHODS = (*COMPILED_METHODS, ROSW, ROSW_T)
 #: ROS34PW2's Jacobian (forward differences, one call per state): refreshed after this many
 #: accepted steps, and at a rejection if at least ROSW_REJECT_AGE steps old (never: on the
 #: vehicle a rejection is the contact or the track changing faster than the step, rarely a
@@ -584,7 +590,7 @@ STEP_CONTROLS = ("standard", "pi")
 
 #: the methods whose step control is PI unless said otherwise (DOPRI5 keeps scipy's, so
 #: that it still means RK45's steps)
-PI_BY_DEFAULT = ("BS23", ROSW)
+PI_BY_DEFAULT = ("BS23", ROSW, ROSW_T)
 
 
 def step_control_of(method: str, step_control: str | None) -> str:
@@ -818,7 +824,8 @@ def rkc_warning(stats: dict) -> str | None:
 
 
 class _ROSWLoop(_CompiledLoop):
-    """The compiled Rosenbrock-W method (``ROS34PW2``: :mod:`._rosw_kernel`) in blocks."""
+    """The compiled Rosenbrock-W methods (``ROS34PW2``, ``ROS34PW2T``: :mod:`._rosw_kernel`)
+    in blocks."""
 
     def _kernel(self, max_step: float):
         model, n = self.model, self.y0.size
@@ -826,6 +833,7 @@ class _ROSWLoop(_CompiledLoop):
         ctl[W.CTL_PI] = 1.0 if self.step_control == "pi" else 0.0
         ctl[W.CTL_REFRESH] = ROSW_REFRESH
         ctl[W.CTL_REJECT_AGE] = ROSW_REJECT_AGE
+        ctl[W.CTL_T_COLUMN] = ctl[W.CTL_FILTER] = 1.0 if self.method == ROSW_T else 0.0
         y = self.y0.copy()
         f = model.rhs(0.0, y)
         h0 = initial_step(model.rhs, 0.0, y, f, self.t_end, max_step, W.ERROR_ORDER,
@@ -836,7 +844,7 @@ class _ROSWLoop(_CompiledLoop):
         st[D.ST_ERR_OLD] = D.PI_ERR_MIN
         st[W.ST_NEW_JAC] = 1.0
         jac_steps = state_steps(StateInfo(tuple(model.layout.names())))
-        y_old, q, work = np.empty(n), np.empty((n, 3)), np.empty((5, n))
+        y_old, q, work = np.empty(n), np.empty((n, 3)), np.zeros((6, n))
         jac, lu, piv = np.empty((n, n)), np.empty((n, n)), np.empty(n, dtype=np.int64)
         u, tab = np.empty((W.B.size, n)), W.transformed_tableau()
 
@@ -976,7 +984,7 @@ def simulate(
     recent = RecentStates(spacing=output_interval)
     nfev0 = model.nfev
     wall0 = time.perf_counter()
-    loop = {RKC: _RKCLoop, ROSW: _ROSWLoop}.get(
+    loop = {RKC: _RKCLoop, ROSW: _ROSWLoop, ROSW_T: _ROSWLoop}.get(
         method, _CompiledLoop if method in COMPILED_METHODS else _ScipyLoop
     )
     run = loop(model, y0, t_end, method, rtol, atol, max_step, times, lift, lateral,
