@@ -88,7 +88,7 @@ def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age):
     st[D.ST_ERR_OLD] = D.PI_ERR_MIN
     st[W.ST_NEW_JAC] = 1.0
     st[D.ST_H_ABS] = 1e-6
-    ctl = np.array([1.0, refresh, reject_age, 0.0, 0.0])  # PI, the simulator's refresh rules
+    ctl = np.array([1.0, refresh, reject_age, 0.0])  # PI, the simulator's refresh rules
     y, f = y0.copy(), a @ y0
     y_old, q, work = np.empty(n), np.empty((n, 3)), np.zeros((6, n))
     jac, lu, piv, u = np.empty((n, n)), np.empty((n, n)), np.empty(n, np.int64), np.empty((4, n))

@@ -488,9 +488,8 @@ class SolverSettings:
         "step; DOPRI5: compiled Dormand-Prince 5(4), scipy RK45's; RKC: compiled "
         "Runge-Kutta-Chebyshev (Sommeijer, Shampine & Verwer 1997), stages grown with the "
         "stiffness; ROS34PW2: compiled Rosenbrock-W method of order 3 (Rang & Angermann "
-        "2005), linearly implicit; ROS34PW2T: the same with the W-matrix's time column (from "
-        "the last step) and a filtered error estimate (all five held to RK45 by a test); the "
-        "others scipy's solve_ivp "
+        "2005), linearly implicit; ROS34PW2T: the same with the W-matrix's time column from "
+        "the last step (all five held to RK45 by a test); the others scipy's solve_ivp "
         "(docs/dynamics.md)",
     )
     rtol: float = param(1e-4, positive=True, max=1e-1, unit="-", doc="relative tolerance")

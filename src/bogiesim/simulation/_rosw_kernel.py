@@ -26,9 +26,6 @@ Per step, with W = I - h γ J (Hairer & Wanner, "Solving ODEs II", 2nd ed. 1996,
 - W's LU with partial pivoting (:func:`lu_factor`) at every attempt (h changes);
 - 4 right-hand-side calls per accepted step (3 stages; stage 1 is f(t, y), the last step's
   end value: FSAL) and 3 per rejected one;
-- with ``ctl[CTL_FILTER]`` 1 the error estimate is filtered, (I - h γ J)⁻¹ e (Shampine
-  1982; Hairer & Wanner IV.8 for Radau5): one more solve, the stiff components' share of
-  the estimate damped as the method damps them;
 - error norm, step control (scipy's ``standard`` or Gustafsson's ``pi``, exponent -1/3: the
   embedded order is 2) and limits as BS23's (:mod:`._dopri5_kernel`);
 - dense output: the cubic Hermite interpolant on (y_n, f_n, y_{n+1}, f_{n+1}) as RKC's
@@ -122,8 +119,7 @@ CTL_PI = 0  # 0: scipy's control; 1: PI (Gustafsson 1991)
 CTL_REFRESH = 1  # accepted steps between two Jacobians
 CTL_REJECT_AGE = 2  # a rejection refreshes a Jacobian at least this many steps old
 CTL_T_COLUMN = 3  # 1: the W-matrix's t-column from the last step (ROS34PW2T); 0: none
-CTL_FILTER = 4  # 1: the error estimate filtered by (I - h γ J)⁻¹
-NCTL_ROSW = 5
+NCTL_ROSW = 4
 
 
 @jit
@@ -274,7 +270,7 @@ def advance(
     exponent = -1.0 / (ERROR_ORDER + 1)
     k_pi = ERROR_ORDER + 1.0
     y_new, f_new, e, ytmp, ftmp, ft = work[0], work[1], work[2], work[3], work[4], work[5]
-    t_column, filtered = ctl[CTL_T_COLUMN] != 0.0, ctl[CTL_FILTER] != 0.0
+    t_column = ctl[CTL_T_COLUMN] != 0.0
     cnt[0] = 0  # CNT_SAMPLES
     cnt[CNT_STEPS] = 0
     while True:
@@ -304,10 +300,6 @@ def advance(
                 st[ST_N_LU] += 1.0
                 if regular:  # the stages after the first were evaluated
                     st[ST_NFEV] += u.shape[0] - 1.0
-                    if filtered:  # (I - hγJ)⁻¹ e = W⁻¹ e / (hγ), W = I/(hγ) - J
-                        lu_solve(lu, piv, e)
-                        for i in range(n):
-                            e[i] /= h * GAMMA
                 err = _error_norm(e, y, y_new, rtol, atol) if regular else math.inf
                 if err < 1.0:
                     if err == 0.0:

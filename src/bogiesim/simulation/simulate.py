@@ -551,10 +551,9 @@ RKC = "RKC"
 #: linearly implicit, its steps limited by accuracy, not by the contact's stiff modes
 ROSW = "ROS34PW2"
 #: ROS34PW2 with the W-matrix's t-column from the last step (f's change that J does not
-#: explain) and the filtered error estimate (:mod:`._rosw_kernel`, ``CTL_T_COLUMN``,
-#: ``CTL_FILTER``): without the t-column the stiff rows' dependence on t (the track under
-#: the wheels) is missing from W and the steps are 2-4 times shorter on the irregular track
-#: and in the transition (docs/dynamics.md)
+#: explain; :mod:`._rosw_kernel`, ``CTL_T_COLUMN``): without it the stiff rows' dependence
+#: on t (the track under the wheels) is missing from W, and the steps are 2-4 times shorter
+#: on the irregular track and in the transition (docs/dynamics.md)
 ROSW_T = "ROS34PW2T"
 #: every compiled method's name
 COMPILED_NAMES = (*COMPILED_METHODS, RKC, ROSW, ROSW_T)
@@ -833,7 +832,7 @@ class _ROSWLoop(_CompiledLoop):
         ctl[W.CTL_PI] = 1.0 if self.step_control == "pi" else 0.0
         ctl[W.CTL_REFRESH] = ROSW_REFRESH
         ctl[W.CTL_REJECT_AGE] = ROSW_REJECT_AGE
-        ctl[W.CTL_T_COLUMN] = ctl[W.CTL_FILTER] = 1.0 if self.method == ROSW_T else 0.0
+        ctl[W.CTL_T_COLUMN] = 1.0 if self.method == ROSW_T else 0.0
         y = self.y0.copy()
         f = model.rhs(0.0, y)
         h0 = initial_step(model.rhs, 0.0, y, f, self.t_end, max_step, W.ERROR_ORDER,
