@@ -214,9 +214,10 @@ def rk45_records(tmp_path_factory):
 
 #: the compiled methods and step controls held to RK45: the default (BS23, PI), the first
 #: compiled default (DOPRI5, scipy's control), RKC (its own control, rkc.f's) and the
-#: Rosenbrock-W ROS34PW2 (PI, tests/test_rosw.py); DOPRI5 with PI steps as the PI formula
-#: says (test_compiled_steps_are_the_references)
-COMPILED = [("BS23", "pi"), ("DOPRI5", "standard"), ("RKC", "standard"), ("ROS34PW2", "pi")]
+#: Rosenbrock-W ROS34PW2 and ROS34PW2T (PI, tests/test_rosw.py); DOPRI5 with PI steps as
+#: the PI formula says (test_compiled_steps_are_the_references)
+COMPILED = [("BS23", "pi"), ("DOPRI5", "standard"), ("RKC", "standard"), ("ROS34PW2", "pi"),
+            ("ROS34PW2T", "pi")]  # fmt: skip
 
 
 @pytest.mark.slow

@@ -34,8 +34,10 @@ import numpy as np
 from bogiesim.simulation import _dopri5_kernel as D
 from bogiesim.simulation import _rosw_kernel as W
 
-def linear(t, y, dydt, rec, args):  # the right-hand side y' = A y
+def linear(t, y, dydt, rec, args):  # the right-hand side y' = A y (+ g(t), args[1])
     dydt[:] = args[0] @ y
+    if len(args) > 1:
+        dydt[:] += args[1](t)
 
 W._f = D._f = linear  # plain Python: the kernels look their callees up at call time
 data = json.loads(sys.stdin.read())
@@ -44,14 +46,34 @@ out = {}
 def records():  # the vehicle's record tuple: only the wheels' lift (rows 1) is read
     return tuple(np.zeros((1, 2, 8)) if i == 1 else np.zeros(1) for i in range(5))
 
-def step(a, jac, y, h):
+def step(a, jac, y, h, g=None, ft=None, t=0.0):
     n = y.size
     lu, piv, u = np.empty((n, n)), np.empty(n, np.int64), np.empty((4, n))
     y_new, e, ytmp = np.empty(n), np.empty(n), np.empty(n)
-    ok = W._rosw_step(0.0, y, a @ y, np.zeros(n), h, jac, lu, piv, W.transformed_tableau(), u,
-                      y_new, e, ytmp, records(), (a,))
+    args = (a,) if g is None else (a, g)
+    f = a @ y + (0.0 if g is None else g(t))
+    ok = W._rosw_step(t, y, f, np.zeros(n) if ft is None else ft, h, jac, lu, piv,
+                      W.transformed_tableau(), u, y_new, e, ytmp, records(), args)
     assert ok
     return y_new, e
+
+# fixed steps of y' = A y + g(t) with the t-column df/dt = g'(t), an arbitrary constant one
+# and none
+nt = data["non_autonomous"]
+a_na = np.array(nt["A"])
+g_na = lambda t: np.array([np.cos(3.0 * t), np.sin(t)])  # noqa: E731
+columns = {"exact": lambda t: np.array([-3.0 * np.sin(3.0 * t), np.cos(t)]),
+           "arbitrary": lambda t: np.array(nt["column"]), "none": lambda t: None}
+out["non_autonomous"] = {}
+for jac_key, jac in (("exact_J", a_na), ("wrong_J", np.array(nt["J_wrong"]))):
+    for key, column in columns.items():
+        res = []
+        for n_steps in nt["n_steps"]:
+            h, y = nt["T"] / n_steps, np.array(nt["y0"])
+            for k in range(n_steps):
+                y = step(a_na, jac, y, h, g_na, column(k * h), k * h)[0]
+            res.append(y.tolist())
+        out["non_autonomous"][f"{jac_key} {key}"] = res
 
 # one step of y' = A y from each y0 (A 2x2, exact Jacobian): the stability function
 out["one_step"] = []
@@ -81,15 +103,16 @@ W._refresh_jacobian(st, 0.0, y0, a @ y0, jac, np.full(n, 1e-6), np.empty(n), np.
 out["jacobian"] = jac.tolist()
 out["jacobian_calls"] = st[W.ST_JAC_CALLS]
 
-def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age):
+def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age, g=None, t_column=0.0):
     n = y0.size
     st = np.zeros(W.NST_ROSW)
     st[D.ST_I_SAMPLE] = 1.0
     st[D.ST_ERR_OLD] = D.PI_ERR_MIN
     st[W.ST_NEW_JAC] = 1.0
     st[D.ST_H_ABS] = 1e-6
-    ctl = np.array([1.0, refresh, reject_age, 0.0])  # PI, the simulator's refresh rules
-    y, f = y0.copy(), a @ y0
+    ctl = np.array([1.0, refresh, reject_age, t_column])  # PI, the simulator's refresh rules
+    args = (a,) if g is None else (a, g)
+    y, f = y0.copy(), a @ y0 + (0.0 if g is None else g(0.0))
     y_old, q, work = np.empty(n), np.empty((n, 3)), np.zeros((6, n))
     jac, lu, piv, u = np.empty((n, n)), np.empty((n, n)), np.empty(n, np.int64), np.empty((4, n))
     steps_j = np.full(n, 1e-6)
@@ -103,7 +126,7 @@ def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age):
         code = W.advance(st, y, f, y_old, q, jac, lu, piv, u, work, steps_j,
                          W.transformed_tableau(), ctl, t_end, math.inf, rtol, atol, sample_t,
                          1.0, np.zeros(0, np.int64), 1.0, 128, out_t, out_y, out_dydt, out_rec,
-                         step_t, step_y, step_nsamp, cnt, records(), (a,))
+                         step_t, step_y, step_nsamp, cnt, records(), args)
         ts += out_t[:cnt[0]].tolist()
         ys += out_y[:cnt[0]].tolist()
         steps += step_t[:cnt[1]].tolist()
@@ -115,6 +138,15 @@ def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age):
 c = data["controlled"]
 out["controlled"] = run(np.array(c["A"]), np.array(c["y0"]), c["T"], c["rtol"], c["atol"],
                         np.array(c["samples"]), c["refresh"], c["reject_age"])
+
+# Prothero-Robinson: y' = lam (y - phi(t)) + phi'(t), phi = sin(w t): y = phi, a stiff mode
+# driven through t; ROS34PW2 (no t-column) and ROS34PW2T (the last step's)
+pr = data["prothero_robinson"]
+lam, w = pr["lambda"], pr["omega"]
+g_pr = lambda t: np.array([-lam * np.sin(w * t) + w * np.cos(w * t)])  # noqa: E731
+for key, col in (("pr_plain", 0.0), ("pr_t_column", 1.0)):
+    out[key] = run(np.array([[lam]]), np.zeros(1), pr["T"], pr["rtol"], pr["atol"],
+                   np.array(pr["samples"]), pr["refresh"], math.inf, g_pr, col)
 print(json.dumps(out))
 """
 
@@ -143,12 +175,22 @@ J_PERTURBED = (1.3 * np.array(A_TEST) + 0.5 * np.tril(np.ones((5, 5)), -1)).toli
 CONTROLLED = {"A": A_TEST, "y0": Y0_TEST, "T": 2.0, "rtol": 1e-6, "atol": 1e-9,
               "samples": np.linspace(0.0, 2.0, 41).tolist(), "refresh": 50,
               "reject_age": 20}  # fmt: skip
+#: y' = A y + (cos 3t, sin t), A a damped oscillator (eigenvalues -1 ± 2i), over 1 s
+NON_AUTONOMOUS = {"A": [[-1.0, 2.0], [-2.0, -1.0]], "y0": [1.0, 0.0], "T": 1.0,
+                  "column": [5.0, -7.0], "n_steps": [10, 20, 40, 80, 160],
+                  "J_wrong": [[-1.3, 2.6], [-2.1, -1.3]]}  # fmt: skip
+#: Prothero & Robinson (1974; Hairer & Wanner II, IV.15): y' = λ (y - sin ωt) + ω cos ωt,
+#: y(0) = 0, so y = sin ωt; λ = -1e4 1/s (the contact bounce) driven at ω = 20 1/s (the track
+#: under the wheels)
+PROTHERO_ROBINSON = {"lambda": -1.0e4, "omega": 20.0, "T": 1.0, "rtol": 1e-6, "atol": 1e-9,
+                     "samples": np.linspace(0.0, 1.0, 21).tolist(), "refresh": 50}  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def plain_run():
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    data = {"one_step": ONE_STEP, **FIXED, "J_perturbed": J_PERTURBED, "controlled": CONTROLLED}
+    data = {"one_step": ONE_STEP, **FIXED, "J_perturbed": J_PERTURBED, "controlled": CONTROLLED,
+            "non_autonomous": NON_AUTONOMOUS, "prothero_robinson": PROTHERO_ROBINSON}  # fmt: skip
     proc = subprocess.run(
         [sys.executable, "-c", RUN], input=json.dumps(data), capture_output=True, text=True,
         env=env, timeout=600, check=False,
@@ -255,6 +297,72 @@ def test_controlled_run_is_accurate_at_steps_far_beyond_explicit_ones(plain_run)
     assert run["n_jac"] <= 1 + h.size // CONTROLLED["refresh"] + run["rejected"]
 
 
+def _non_autonomous_reference() -> np.ndarray:
+    """y(T) of NON_AUTONOMOUS by scipy's DOP853 at rtol 1e-13 (the oracle: 1e-12 and below
+    against the ROS errors of 1e-7 and above asserted on)."""
+    from scipy.integrate import solve_ivp
+
+    a = np.array(NON_AUTONOMOUS["A"])
+    sol = solve_ivp(lambda t, y: a @ y + np.array([np.cos(3.0 * t), np.sin(t)]),
+                    (0.0, NON_AUTONOMOUS["T"]), NON_AUTONOMOUS["y0"], method="DOP853",
+                    rtol=1e-13, atol=1e-15)  # fmt: skip
+    return sol.y[:, -1]
+
+
+def test_t_column_changes_nothing_with_the_exact_jacobian(plain_run):
+    # ROS34PW2T's t-column v enters stage i as γ_i h v, γ_i = Σ_j γ_ij (Hairer & Wanner IV.7
+    # (7.4a)); on y' = A y + g(t) with J = A its effect on y_new is h² bᵀ(I - hA ⊗ B)⁻¹γ v,
+    # B = (α_ij + γ_ij), and the paper's coefficients give bᵀ Bⁿ γ = 0 for every n (the
+    # oracle, computed here from α, γ, b): with the exact J the column changes nothing, so
+    # ROS34PW2T's gain on the vehicle (docs/dynamics.md) is J's error along the motion that
+    # the column carries, not ∂f/∂t itself
+    beta = W.ALPHA + W.COUPLING
+    gam = W.COUPLING.sum(axis=1)
+    for n in range(6):
+        assert abs(W.B @ np.linalg.matrix_power(beta, n) @ gam) < 1e-14  # round-off
+    runs = plain_run["non_autonomous"]
+    exact, arbitrary, none = (np.array(runs[f"exact_J {k}"]) for k in ("exact", "arbitrary",
+                                                                        "none"))  # fmt: skip
+    # the kernel's steps with the exact df/dt, an arbitrary column and none: the same to the
+    # round-off of 10-160 steps (measured 1e-16)
+    np.testing.assert_allclose(arbitrary, exact, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(none, exact, rtol=0, atol=1e-13)
+    errors = np.max(np.abs(exact - _non_autonomous_reference()), axis=1)
+    orders = np.log2(errors[:-1] / errors[1:])
+    assert np.all((orders > 2.8) & (orders < 3.2)), orders  # measured 2.96-3.00
+
+
+def test_w_property_covers_the_t_column(plain_run):
+    # with J ≠ A (30 % off, a coupling A does not have) the column does enter the result,
+    # and any column keeps order 3: the t-column is the W-matrix's column of t taken as a
+    # state (Rang & Angermann 2005's W-order conditions). The oracle: DOP853 at rtol 1e-13.
+    # A γ_i placed wrongly (e.g. γ on every stage) would leave an h² term: order 1
+    ref = _non_autonomous_reference()
+    runs = {k: np.array(plain_run["non_autonomous"][f"wrong_J {k}"])
+            for k in ("exact", "arbitrary", "none")}  # fmt: skip
+    # the column matters here: measured differences 2.2e-4 at 10 steps
+    assert np.max(np.abs(runs["arbitrary"] - runs["none"])[0]) > 1e-5
+    for key, ys in runs.items():
+        errors = np.max(np.abs(ys - ref), axis=1)
+        orders = np.log2(errors[:-1] / errors[1:])
+        assert np.all((orders > 2.8) & (orders < 3.2)), (key, orders)  # measured 2.93-2.99
+
+
+def test_t_column_run_follows_prothero_robinson(plain_run):
+    # Prothero & Robinson (1974): y' = λ (y - sin ωt) + ω cos ωt, y = sin ωt, λ = -1e4 1/s:
+    # a stiff mode driven through t, the contact under the moving track in miniature. The
+    # kernel's controlled run with the last step's t-column (ROS34PW2T) and without
+    # (ROS34PW2) both follow the exact solution; the error per step is held to
+    # atol + rtol |y| ~ 1e-6, and the stiff mode damps what accumulates (measured 1.5e-6
+    # for both, 374 and 373 steps: the exact J, so the column changes little, above)
+    for key in ("pr_plain", "pr_t_column"):
+        run = plain_run[key]
+        assert run["code"] == D.FINISHED
+        t, y = np.array(run["t"]), np.array(run["y"])[:, 0]
+        omega = PROTHERO_ROBINSON["omega"]
+        assert np.max(np.abs(y - np.sin(omega * t))) < 1e-5, key
+
+
 def test_lu_is_numpys_solve():
     # the oracle: numpy.linalg.solve (LAPACK gesv) on random matrices, one with a zero
     # leading entry (pivoting needed), and the singular case reported
@@ -277,6 +385,7 @@ def test_scenario_selects_it_with_either_step_control(tmp_path):
     # the name is validated by the scenario; PI is its default, like BS23's
     assert step_control_of("ROS34PW2", None) == "pi"
     assert step_control_of("ROS34PW2", "standard") == "standard"
+    assert step_control_of("ROS34PW2T", None) == "pi"
     path = tmp_path / "s.yaml"
     path.write_text("run:\n  solver: {method: ROS34PW2, step_control: pi}\n", encoding="utf-8")
     assert load_scenario(path).run.solver.method == "ROS34PW2"
@@ -299,11 +408,12 @@ def test_the_scenario_and_the_simulation_name_the_same_pi_methods():
     ["test_status_derailed_on_wheel_lift", "test_derailment_stop_located_at_the_limit",
      "test_status_failed_on_blow_up", "test_status_interrupted_keeps_valid_file"],
 )  # fmt: skip
-def test_stops_as_the_other_methods(check, tmp_path):
+@pytest.mark.parametrize("method", ["ROS34PW2", "ROS34PW2T"])
+def test_stops_as_the_other_methods(check, method, tmp_path):
     import inspect
 
     import test_simulate
 
     fn = getattr(test_simulate, check)
     kwargs = {"tmp_path": tmp_path} if "tmp_path" in inspect.signature(fn).parameters else {}
-    fn(method="ROS34PW2", **kwargs)
+    fn(method=method, **kwargs)

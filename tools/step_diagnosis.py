@@ -187,8 +187,18 @@ def rosw_step(fun, t, y, f, h, jac, ft=None, filtered=False):
 
 
 def rosw_replay(
-    model, y0, t_end, rtol, atol, refresh=100, samples=None, flange=True, reject_age=10**9,
-    time_derivative=False, filtered=False, adapt_order=False,
+    model,
+    y0,
+    t_end,
+    rtol,
+    atol,
+    refresh=100,
+    samples=None,
+    flange=True,
+    reject_age=10**9,
+    time_derivative=False,
+    filtered=False,
+    adapt_order=False,
 ):
     """Every attempted ROS34PW2 step with the compiled methods' RMS norm and PI control
     (k = 3: the embedded order is 2); the forward-difference Jacobian (``state_steps``)
@@ -445,15 +455,26 @@ def main():
         default=10**9,
         help="ROS34PW2: a rejection refreshes a Jacobian this many steps old (default never)",
     )
-    ap.add_argument("--time-derivative", nargs="?", const="difference", default=None,
-                    choices=("difference", "lagged"),
-                    help="ROS34PW2: with df/dt, a forward difference per step or the "
-                    "last step's (f_new - f - J (y_new - y)) / h")
-    ap.add_argument("--filtered", action="store_true",
-                    help="ROS34PW2: the error estimate filtered by (I - h gamma J)^-1")
-    ap.add_argument("--adapt-order", action="store_true",
-                    help="ROS34PW2: a second rejection in a row shrinks the step with the "
-                    "order observed over the two (1 at a jump of f)")
+    ap.add_argument(
+        "--time-derivative",
+        nargs="?",
+        const="difference",
+        default=None,
+        choices=("difference", "lagged"),
+        help="ROS34PW2: with df/dt, a forward difference per step or the "
+        "last step's (f_new - f - J (y_new - y)) / h",
+    )
+    ap.add_argument(
+        "--filtered",
+        action="store_true",
+        help="ROS34PW2: the error estimate filtered by (I - h gamma J)^-1",
+    )
+    ap.add_argument(
+        "--adapt-order",
+        action="store_true",
+        help="ROS34PW2: a second rejection in a row shrinks the step with the "
+        "order observed over the two (1 at a jump of f)",
+    )
     ap.add_argument("--gate", action="store_true", help="ROS34PW2: issue 12's gate vs RK45")
     ap.add_argument(
         "--rate-atol",

@@ -100,8 +100,14 @@ def transformed_tableau() -> tuple[np.ndarray, ...]:
     c = np.diag(1.0 / np.diag(COUPLING)) - inv
     return tuple(
         np.ascontiguousarray(x, dtype=np.float64)
-        for x in (np.tril(a, -1), np.tril(c, -1), ALPHA.sum(axis=1), B @ inv, (B - B_HAT) @ inv,
-                  COUPLING.sum(axis=1))
+        for x in (
+            np.tril(a, -1),
+            np.tril(c, -1),
+            ALPHA.sum(axis=1),
+            B @ inv,
+            (B - B_HAT) @ inv,
+            COUPLING.sum(axis=1),
+        )
     )
 
 
