@@ -7,9 +7,11 @@
   ``BS23`` (the compiled Bogacki-Shampine 3(2) with PI step control), with ``DOPRI5`` (the
   compiled Dormand-Prince 5(4) with scipy's control, the default before), with ``RKC`` (the
   compiled Runge-Kutta-Chebyshev method), with ``ROS34PW2`` (the compiled Rosenbrock-W
-  method, PI control) and with scipy's
+  method, PI control), with ``ROS34PW2T`` (the same with the W-matrix's t-column) and with
+  scipy's
   ``RK45`` at the scenario's tolerances, the recorder's samples evaluated but not written
-  (``simulate``); repeats interleaved (BS23, DOPRI5, RKC, ROS34PW2, RK45, BS23, ...) so that
+  (``simulate``); repeats interleaved (BS23, DOPRI5, RKC, ROS34PW2, ROS34PW2T, RK45, BS23,
+  ...) so that
   the machine's
   load hits all alike; min and median, the ratios of the medians, and each method's
   right-hand-side calls (the step count is the machine-independent part of the speed);
@@ -232,9 +234,10 @@ def breakdown(normal: str | None, repeats: int, quick: bool) -> dict[str, list[f
 
 #: (name, method, step control) of the runs timed against each other
 RUNS = (("BS23", "BS23", "pi"), ("DOPRI5", "DOPRI5", "standard"), ("RKC", "RKC", "standard"),
-        ("ROS34PW2", "ROS34PW2", "pi"), ("RK45", "RK45", "standard"))  # fmt: skip
+        ("ROS34PW2", "ROS34PW2", "pi"), ("ROS34PW2T", "ROS34PW2T", "pi"),
+        ("RK45", "RK45", "standard"))  # fmt: skip
 #: the compiled runs (compiled before the timing)
-COMPILED_RUNS = 4
+COMPILED_RUNS = 5
 
 
 def real_time_factors(normal: str | None, repeats: int, quick: bool) -> dict[str, list[float]]:
@@ -344,8 +347,10 @@ def run(quick: bool = False) -> dict:
         results.append(_row(f"{label}: real-time factor RKC", rtf["RKC"], "x"))
         results.append(_row(f"{label}: real-time factor ROS34PW2", rtf["ROS34PW2"], "x",
                             ">= 10", min(rtf["ROS34PW2"]) >= 10))  # fmt: skip
+        results.append(_row(f"{label}: real-time factor ROS34PW2T", rtf["ROS34PW2T"], "x",
+                            ">= 10", min(rtf["ROS34PW2T"]) >= 10))  # fmt: skip
         results.append(_row(f"{label}: real-time factor RK45", rtf["RK45"], "x"))
-        for name in ("DOPRI5", "RKC", "ROS34PW2", "RK45"):
+        for name in ("DOPRI5", "RKC", "ROS34PW2", "ROS34PW2T", "RK45"):
             ratio = statistics.median(rtf["BS23"]) / statistics.median(rtf[name])
             results.append(_row(f"{label}: BS23 / {name}", [ratio], "x"))
         for name, _method, _control in RUNS:
@@ -382,6 +387,6 @@ def run(quick: bool = False) -> dict:
                         min(alone) <= 10.0))  # fmt: skip
     results.append(_row("normal: hertz: run_scenario wall", rec, "s"))
     results.append(_row("normal: hertz: unrecorded run wall", bare, "s"))
-    return {"title": "Compiled BS23, DOPRI5, RKC and ROS34PW2 vs scipy RK45 on curve_R250 "
-            "(one core)",
+    return {"title": "Compiled BS23, DOPRI5, RKC, ROS34PW2 and ROS34PW2T vs scipy RK45 on "
+            "curve_R250 (one core)",
             "results": results, "meta": meta}  # fmt: skip
