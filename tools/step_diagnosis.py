@@ -21,10 +21,16 @@ the prototype of :mod:`bogiesim.simulation._rosw_kernel`): replayed in numpy on
 steps and at rejections of one ``--reject-age`` steps old, scipy's LU, the compiled methods'
 RMS norm and PI control; its rhs calls count the Jacobians' columns. ``--gate``: issue 12's
 gate against scipy RK45 on the output samples (its cubic Hermite interpolant).
+``--time-derivative``: with the W-matrix's t-column, ∂f/∂t by a forward difference per step
+(one call more; ``difference``) or the last step's (f_n - f_{n-1} - J (y_n - y_{n-1})) / h
+(``lagged``, no call: ``ROS34PW2T``); ``--filtered``: the error estimate filtered by
+(I - h γ J)⁻¹ (Shampine 1982; Hairer & Wanner II, IV.8); ``--adapt-order``: a second rejection
+in a row shrinks the step with the order observed over the two (1 where f jumps).
 
 Usage: PYTHONPATH=src python tools/step_diagnosis.py [--scenario PATH]
 [--normal hertz|kik_piotrowski] [--until S] [--jacobian] [--rkc] [--pi] [--rate-atol A]
-[--rosw [--refresh K] [--reject-age A] [--gate]]
+[--rosw [--refresh K] [--reject-age A] [--time-derivative [difference|lagged]] [--filtered]
+[--adapt-order] [--gate]]
 """
 
 from __future__ import annotations
