@@ -336,7 +336,8 @@ def test_w_property_covers_the_t_column(plain_run):
     # with J ≠ A (30 % off, a coupling A does not have) the column does enter the result,
     # and any column keeps order 3: the t-column is the W-matrix's column of t taken as a
     # state (Rang & Angermann 2005's W-order conditions). The oracle: DOP853 at rtol 1e-13.
-    # A γ_i placed wrongly (e.g. γ on every stage) would leave an h² term: order 1
+    # A γ_i placed wrongly leaves an h² term: γ on every stage gives order 1.00 here
+    # (measured on the numpy replay's k-form with this J and column)
     ref = _non_autonomous_reference()
     runs = {k: np.array(plain_run["non_autonomous"][f"wrong_J {k}"])
             for k in ("exact", "arbitrary", "none")}  # fmt: skip
