@@ -154,6 +154,26 @@ def accept_step(st, t, t_new, y, lateral_dofs, lateral_stop):
 
 
 @jit_inline
+def accepted_factor(err, st, pi, k_pi, exponent, rejected):
+    """The factor on the step after an accepted one of error norm ``err`` < 1 (the module
+    docstring's ``standard`` or ``pi`` control, not above 1 right after a rejection), and
+    the PI control's memory ``st[ST_ERR_OLD]`` updated: shared by every embedded pair of the
+    block loops (BS23, DOPRI5, ROS34PW2)."""
+    if err == 0.0:
+        factor = MAX_FACTOR
+    elif pi:
+        factor = SAFETY * err ** (-PI_ALPHA / k_pi)
+        factor *= st[ST_ERR_OLD] ** (PI_BETA / k_pi)
+        factor = min(MAX_FACTOR, max(MIN_FACTOR, factor))
+    else:
+        factor = min(MAX_FACTOR, SAFETY * err**exponent)
+    if rejected:
+        factor = min(1.0, factor)
+    st[ST_ERR_OLD] = max(err, PI_ERR_MIN)
+    return factor
+
+
+@jit_inline
 def step_samples(
     st, y, y_old, q, sample_t, lift_limit, out_t, out_y, out_dydt, out_rec, step_t, step_y,
     step_nsamp, cnt, t_bound, rec, args,
@@ -292,18 +312,7 @@ def advance(
                 st[ST_NFEV] += n_eval
                 err = _error_norm(k, tab_e, h, y, y_new, rtol, atol)
                 if err < 1.0:
-                    if err == 0.0:
-                        factor = MAX_FACTOR
-                    elif pi:
-                        factor = SAFETY * err ** (-PI_ALPHA / k_pi)
-                        factor *= st[ST_ERR_OLD] ** (PI_BETA / k_pi)
-                        factor = min(MAX_FACTOR, max(MIN_FACTOR, factor))
-                    else:
-                        factor = min(MAX_FACTOR, SAFETY * err**exponent)
-                    if rejected:
-                        factor = min(1.0, factor)
-                    st[ST_ERR_OLD] = max(err, PI_ERR_MIN)
-                    h_abs *= factor
+                    h_abs *= accepted_factor(err, st, pi, k_pi, exponent, rejected)
                     break
                 h_abs *= max(MIN_FACTOR, SAFETY * err**exponent)
                 rejected = True

@@ -47,14 +47,9 @@ from bogiesim.simulation._dopri5_kernel import (
     BLOCK,
     CNT_STEPS,
     GO_ON,
-    MAX_FACTOR,
     MIN_FACTOR,
     NST,
-    PI_ALPHA,
-    PI_BETA,
-    PI_ERR_MIN,
     SAFETY,
-    ST_ERR_OLD,
     ST_H_ABS,
     ST_NFEV,
     ST_PHASE,
@@ -62,6 +57,7 @@ from bogiesim.simulation._dopri5_kernel import (
     TOO_SMALL_STEP,
     _f,
     accept_step,
+    accepted_factor,
     step_samples,
 )
 from bogiesim.simulation._rkc_kernel import _hermite
@@ -308,18 +304,7 @@ def advance(
                     st[ST_NFEV] += u.shape[0] - 1.0
                 err = _error_norm(e, y, y_new, rtol, atol) if regular else math.inf
                 if err < 1.0:
-                    if err == 0.0:
-                        factor = MAX_FACTOR
-                    elif pi:
-                        factor = SAFETY * err ** (-PI_ALPHA / k_pi)
-                        factor *= st[ST_ERR_OLD] ** (PI_BETA / k_pi)
-                        factor = min(MAX_FACTOR, max(MIN_FACTOR, factor))
-                    else:
-                        factor = min(MAX_FACTOR, SAFETY * err**exponent)
-                    if rejected:
-                        factor = min(1.0, factor)
-                    st[ST_ERR_OLD] = max(err, PI_ERR_MIN)
-                    h_abs *= factor
+                    h_abs *= accepted_factor(err, st, pi, k_pi, exponent, rejected)
                     break
                 h_abs *= max(MIN_FACTOR, SAFETY * err**exponent)
                 rejected = True
