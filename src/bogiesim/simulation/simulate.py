@@ -926,7 +926,10 @@ def simulate(
         ``ROS34PW2`` (the compiled Rosenbrock-W method of order 3, :mod:`._rosw_kernel`:
         linearly implicit, its steps held by accuracy, not by the contact's stiff modes;
         fewer calls than BS23 on smooth track, more where the track's roughness limits the
-        step, docs/dynamics.md) or a scipy solver:
+        step, docs/dynamics.md), ``ROS34PW2T`` (the same with the W-matrix's t-column from
+        the last step: fewer calls than BS23 on every shipped scenario, more with Hertz
+        contact; both damp slow oscillations below atol at long steps: not for stability
+        ramps without ``max_step``) or a scipy solver:
         ``RK45, RK23, DOP853, Radau, BDF, LSODA``.
     rtol, atol : float
         Solver tolerances (atol in state units: m, rad, m/s, rad/s).
