@@ -133,7 +133,8 @@ def run(a, y0, t_end, rtol, atol, sample_t, refresh, reject_age, g=None, t_colum
         if code != D.BLOCK:
             break
     return {"code": code, "t": ts, "y": ys, "steps": steps, "nfev": st[D.ST_NFEV],
-            "n_jac": st[W.ST_N_JAC], "n_lu": st[W.ST_N_LU], "rejected": st[W.ST_N_REJECTED]}
+            "n_jac": st[W.ST_N_JAC], "n_lu": st[W.ST_N_LU], "rejected": st[W.ST_N_REJECTED],
+            "t_column": work[5].tolist(), "jacobian": jac.tolist()}
 
 c = data["controlled"]
 out["controlled"] = run(np.array(c["A"]), np.array(c["y0"]), c["T"], c["rtol"], c["atol"],
@@ -362,6 +363,27 @@ def test_t_column_run_follows_prothero_robinson(plain_run):
         t, y = np.array(run["t"]), np.array(run["y"])[:, 0]
         omega = PROTHERO_ROBINSON["omega"]
         assert np.max(np.abs(y - np.sin(omega * t))) < 1e-5, key
+
+
+def test_t_column_is_the_change_of_f_that_j_does_not_explain(plain_run):
+    # the column ROS34PW2T carries into the next step is (f_n - f_(n-1) - J (y_n - y_(n-1)))/h
+    # (docs/dynamics.md). On Prothero-Robinson y' = λ y + g(t) (f linear in y, J its forward
+    # difference: λ to ~1e-6) that is the forward difference of g over the last step, to
+    # (λ - J) Δy/h ~ 1e-5 against |g'| ~ λω = 2e5; a flipped sign of J Δy, a missing 1/h or a
+    # column never computed are off by orders of magnitude. ROS34PW2 keeps a zero column.
+    lam, omega = PROTHERO_ROBINSON["lambda"], PROTHERO_ROBINSON["omega"]
+
+    def g(t):
+        return -lam * np.sin(omega * t) + omega * np.cos(omega * t)
+
+    run = plain_run["pr_t_column"]
+    t0, t1 = run["steps"][-2], run["steps"][-1]
+    assert t1 == pytest.approx(PROTHERO_ROBINSON["T"], abs=1e-12) and t1 > t0
+    assert run["jacobian"][0][0] == pytest.approx(lam, rel=1e-9)
+    expected = (g(t1) - g(t0)) / (t1 - t0)
+    assert abs(expected) > 1e3  # a column that matters
+    assert run["t_column"][0] == pytest.approx(expected, rel=1e-8, abs=1e-3)
+    assert plain_run["pr_plain"]["t_column"] == [0.0]
 
 
 def test_lu_is_numpys_solve():
