@@ -286,6 +286,19 @@ def _hermite(h, y_old, f_old, y, f, q):
         q[i, 2] = f_old[i] + f[i] - 2.0 * slope
 
 
+@jit_inline
+def accept_hermite(h, y, f, y_new, f_new, y_old, q):
+    """Move to an accepted step's end for a method whose dense output is the cubic Hermite
+    interpolant (RKC, ROS34PW2): ``y_old`` the step's start, ``q`` its Hermite coefficients
+    (:func:`_hermite`), ``y``, ``f`` its end value and derivative."""
+    for i in range(y.shape[0]):
+        y_old[i] = y[i]
+    _hermite(h, y_old, f, y_new, f_new, q)
+    for i in range(y.shape[0]):
+        y[i] = y_new[i]
+        f[i] = f_new[i]
+
+
 @jit
 def advance(
     st, y, f, y_old, q, work, ctl, t_bound, max_step, rtol, atol,
@@ -300,7 +313,6 @@ def advance(
     start), ``q`` (n, 3) the Hermite coefficients, ``work`` (6, n) scratch (row 4: the last
     eigen-direction of the power iteration, F at the start) and ``ctl`` (``CTL_*``).
     """
-    n = y.shape[0]
     max_stages = int(ctl[CTL_MAX_STAGES])
     max_factor, reject_min = ctl[CTL_MAX_FACTOR], ctl[CTL_REJECT_MIN]
     y_new, f_new, yjm1, yjm2, v, fv = work[0], work[1], work[2], work[3], work[4], work[5]
@@ -365,12 +377,7 @@ def advance(
             st[ST_RHO_AGE] += 1.0
             if st[ST_RHO_AGE] >= RHO_EVERY:
                 st[ST_NEW_RHO] = 1.0
-            for i in range(n):
-                y_old[i] = y[i]
-            _hermite(h, y_old, f, y_new, f_new, q)
-            for i in range(n):
-                y[i] = y_new[i]
-                f[i] = f_new[i]
+            accept_hermite(h, y, f, y_new, f_new, y_old, q)
             code = accept_step(st, t, t_new, y, lateral_dofs, lateral_stop)
             if code != GO_ON:
                 return code

@@ -60,7 +60,7 @@ from bogiesim.simulation._dopri5_kernel import (
     accepted_factor,
     step_samples,
 )
-from bogiesim.simulation._rkc_kernel import _hermite
+from bogiesim.simulation._rkc_kernel import accept_hermite
 
 # ---- ROS34PW2 (Rang & Angermann 2005, its table of coefficients) ------------------------
 #: γ, the diagonal of Γ
@@ -320,12 +320,7 @@ def advance(
                     for j in range(n):
                         acc -= jac[i, j] * (y_new[j] - y[j])
                     ft[i] = acc / h
-            for i in range(n):
-                y_old[i] = y[i]
-            _hermite(h, y_old, f, y_new, f_new, q)
-            for i in range(n):
-                y[i] = y_new[i]
-                f[i] = f_new[i]
+            accept_hermite(h, y, f, y_new, f_new, y_old, q)
             st[ST_H_ABS] = h_abs
             st[ST_JAC_AGE] += 1.0
             if st[ST_JAC_AGE] >= refresh:
