@@ -46,6 +46,7 @@ from scipy import integrate
 
 from bogiesim.analysis.stability import StateInfo, state_steps
 from bogiesim.scenario import load_scenario
+from bogiesim.simulation import _rosw_kernel
 from bogiesim.simulation._rhs_kernel import C_N as FN
 from bogiesim.simulation._rkc_kernel import DAMPING, STAGE_RULE
 from bogiesim.simulation.model import Evaluation, build_model, initial_state
@@ -133,24 +134,14 @@ def replay(model, y0, t_end, rtol, atol, scale_fn=None, pi=False):
 #: J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial differential
 #: algebraic equations of index 1", BIT 45 (2005) 761-787: ROS34PW2, 4 stages, order 3 with
 #: any approximation of the Jacobian (a W-method), embedded order 2, stiffly accurate,
-#: L-stable. alpha_ij (the stages' arguments), gamma_ij (the Jacobian's coupling), b, b-hat.
-ROSW_GAMMA = 4.3586652150845900e-01
-ROSW_ALPHA = np.array([
-    [0.0, 0.0, 0.0, 0.0],
-    [8.7173304301691801e-01, 0.0, 0.0, 0.0],
-    [8.4457060015369423e-01, -1.1299064236484185e-01, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-])  # fmt: skip
-ROSW_COUPLING = np.array([
-    [0.0, 0.0, 0.0, 0.0],
-    [-8.7173304301691801e-01, 0.0, 0.0, 0.0],
-    [-9.0338057013044082e-01, 5.4180672388095326e-02, 0.0, 0.0],
-    [2.4212380706095346e-01, -1.2232505839045147e00, 5.4526025533510214e-01, 0.0],
-])  # fmt: skip
-ROSW_B = np.array([2.4212380706095346e-01, -1.2232505839045147e00, 1.5452602553351020e00,
-                   4.3586652150845900e-01])  # fmt: skip
-ROSW_BHAT = np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 0.5,
-                      2.1793326075422950e-01])  # fmt: skip
+#: L-stable. alpha_ij (the stages' arguments), gamma_ij (the Jacobian's coupling), b, b-hat:
+#: the kernel's coefficients (bogiesim.simulation._rosw_kernel), the coupling without its
+#: diagonal γ, so the prototype and the compiled method cannot drift apart
+ROSW_GAMMA = _rosw_kernel.GAMMA
+ROSW_ALPHA = _rosw_kernel.ALPHA
+ROSW_COUPLING = np.tril(_rosw_kernel.COUPLING, -1)
+ROSW_B = _rosw_kernel.B
+ROSW_BHAT = _rosw_kernel.B_HAT
 
 
 def forward_jacobian(fun, t, y, f, steps):
